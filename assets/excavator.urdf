@@ -1,0 +1,130 @@
+<?xml version="1.0"?>
+<!-- The scaled hydraulic excavator: the single source of autodig's geometry.
+     Kinematic chain, masses and frames from MACHINE-FACTS.md (root frame fk_root: X forward,
+     Y left, Z up). Joint limits are the ranges the cylinder strokes allow (see
+     assets/machines/training.yaml, linkage) with a small margin; the swing is limited to ±110°.
+     Shapes are simple boxes: they are what MuJoCo renders and what the LiDAR rays hit. -->
+<robot name="scaled_excavator">
+  <mujoco>
+    <compiler angle="radian" discardvisual="false" fusestatic="false" balanceinertia="true"/>
+  </mujoco>
+
+  <link name="fk_root"/>
+
+  <joint name="fk_root_to_base" type="fixed">
+    <parent link="fk_root"/>
+    <child link="base_link"/>
+    <origin xyz="-0.06 0 -0.18" rpy="0 0 0"/>
+  </joint>
+
+  <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 -0.12"/>
+      <mass value="41.3"/>
+      <inertia ixx="0.6281" iyy="0.93785" izz="1.41108" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision name="base_tracks">
+      <origin xyz="0 0 -0.20"/>
+      <geometry><box size="0.55 0.45 0.12"/></geometry>
+    </collision>
+  </link>
+
+  <joint name="swing_joint" type="revolute">
+    <parent link="base_link"/>
+    <child link="swing_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="0 0 -1"/>
+    <limit lower="-1.92" upper="1.92" effort="200" velocity="1.0"/>
+  </joint>
+
+  <link name="swing_link">
+    <inertial>
+      <origin xyz="-0.12 0 -0.06"/>
+      <mass value="4.94"/>
+      <inertia ixx="0.03499" iyy="0.04631" izz="0.06278" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision name="cab">
+      <origin xyz="-0.14 0.05 -0.06"/>
+      <geometry><box size="0.34 0.30 0.16"/></geometry>
+    </collision>
+  </link>
+
+  <joint name="boom_joint" type="revolute">
+    <parent link="swing_link"/>
+    <child link="boom_link"/>
+    <origin xyz="0.05 0 0" rpy="0 0.52 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="-0.25" upper="1.22" effort="2000" velocity="1.0"/>
+  </joint>
+
+  <link name="boom_link">
+    <inertial>
+      <origin xyz="0.39 0 0"/>
+      <mass value="38.9"/>
+      <inertia ixx="0.05316" iyy="2.00465" izz="1.99298" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision name="boom">
+      <origin xyz="0.39 0 0"/>
+      <geometry><box size="0.78 0.08 0.10"/></geometry>
+    </collision>
+  </link>
+
+  <joint name="arm_joint" type="revolute">
+    <parent link="boom_link"/>
+    <child link="arm_link"/>
+    <origin xyz="0.78 0 0" rpy="0 2.95 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="0.80" upper="2.52" effort="1000" velocity="1.0"/>
+  </joint>
+
+  <link name="arm_link">
+    <inertial>
+      <origin xyz="0.175 0 0"/>
+      <mass value="17.1"/>
+      <inertia ixx="0.01425" iyy="0.18368" izz="0.17969" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision name="stick">
+      <origin xyz="0.175 0 0"/>
+      <geometry><box size="0.35 0.06 0.08"/></geometry>
+    </collision>
+  </link>
+
+  <joint name="bucket_joint" type="revolute">
+    <parent link="arm_link"/>
+    <child link="bucket_link"/>
+    <origin xyz="0.35 0 0" rpy="0 3.67 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="1.60" upper="4.40" effort="500" velocity="2.0"/>
+  </joint>
+
+  <link name="bucket_link">
+    <inertial>
+      <origin xyz="0.1 0 0.05"/>
+      <mass value="0.57"/>
+      <inertia ixx="0.00404" iyy="0.00297" izz="0.00487" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <!-- Bucket shell: floor (tip to heel) and back (heel to pivot); the cavity is on +z. -->
+    <collision name="bucket_floor">
+      <origin xyz="0.15 0 0.06" rpy="0 -0.9 0"/>
+      <geometry><box size="0.16 0.25 0.01"/></geometry>
+    </collision>
+    <collision name="bucket_back">
+      <origin xyz="0.05 0 0.07" rpy="0 0.95 0"/>
+      <geometry><box size="0.17 0.25 0.01"/></geometry>
+    </collision>
+  </link>
+
+  <joint name="bucket_to_tip" type="fixed">
+    <parent link="bucket_link"/>
+    <child link="bucket_tip"/>
+    <origin xyz="0.2 0 0" rpy="0 1.1 0"/>
+  </joint>
+
+  <link name="bucket_tip">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.001"/>
+      <inertia ixx="1e-7" iyy="1e-7" izz="1e-7" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+</robot>

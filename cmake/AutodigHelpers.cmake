@@ -1,0 +1,35 @@
+# autodig_add_library(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
+# Creates the static library autodig_<name>, aliased autodig::<name>, with public headers in
+# <folder>/include. Hot numerical code is optimized even in Debug builds.
+function(autodig_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(autodig_${name} STATIC ${ARG_SOURCES})
+  add_library(autodig::${name} ALIAS autodig_${name})
+  target_include_directories(autodig_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(autodig_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  autodig_compile_options(autodig_${name})
+endfunction()
+
+function(autodig_compile_options target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  if(AUTODIG_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+  target_compile_definitions(${target} PRIVATE AUTODIG_ASSETS_DIR="${AUTODIG_ASSETS_DIR}")
+endfunction()
+
+# autodig_add_test(<name> SOURCES ... DEPS ... [LABELS ...])
+function(autodig_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  autodig_compile_options(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(ARG_LABELS)
+    gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+      PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()
