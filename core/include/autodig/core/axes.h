@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string_view>
 
 namespace autodig::core {
@@ -19,6 +20,7 @@ inline constexpr std::array<std::string_view, kNumAxes> kAxisNames = {"boom", "s
 using AxisArray = std::array<double, kNumAxes>;
 using CylArray = std::array<double, kNumCylinders>;
 
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double DegToRad(double deg) { return deg * kPi / 180.0; }
 inline constexpr double RadToDeg(double rad) { return rad * 180.0 / kPi; }

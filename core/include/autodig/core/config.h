@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "autodig/core/axes.h"
 #include "autodig/core/files.h"
 
 namespace autodig::core {
@@ -28,8 +29,6 @@ class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 class YamlReader {
  public:

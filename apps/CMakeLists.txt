@@ -1,0 +1,17 @@
+# The `autodig` binary: one executable, subcommands registered by the cmd_*.cc files present.
+file(GLOB AUTODIG_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
+add_library(autodig_cli STATIC cli.cc)
+target_include_directories(autodig_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+autodig_compile_options(autodig_cli)
+if(AUTODIG_SIM)
+  add_executable(autodig main.cc ${AUTODIG_CMD_SOURCES})
+  set(_libs autodig_cli)
+  foreach(lib core hydraulics perception planning policy mission sim soil envs training eval)
+    if(TARGET autodig_${lib})
+      list(APPEND _libs autodig::${lib})
+    endif()
+  endforeach()
+  # Subcommands register themselves at static init: keep every object file.
+  target_link_libraries(autodig PRIVATE ${_libs})
+  autodig_compile_options(autodig)
+endif()

@@ -1,0 +1,3 @@
+autodig_add_library(envs
+  SOURCES src/tracker_env.cc
+  DEPS autodig::sim autodig::policy autodig::planning autodig::hydraulics Threads::Threads)

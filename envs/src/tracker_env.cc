@@ -1,0 +1,333 @@
+#include "autodig/envs/tracker_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "autodig/core/config.h"
+#include "autodig/core/files.h"
+#include "autodig/planning/waypoints.h"
+
+namespace autodig::envs {
+namespace {
+
+using core::kBoom;
+using core::kBucket;
+using core::kStick;
+using core::kSwing;
+
+double Uniform(std::mt19937_64& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+policy::TrackerObsConfig ObsConfigFor(const hydraulics::MachineParams& p) {
+  policy::TrackerObsConfig c;
+  c.stroke_min = {p.linkage.boom.stroke_min_m, p.linkage.stick.stroke_min_m,
+                  p.linkage.bucket.stroke_min_m};
+  c.stroke_max = {p.linkage.boom.stroke_max_m, p.linkage.stick.stroke_max_m,
+                  p.linkage.bucket.stroke_max_m};
+  for (std::size_t a = 0; a < core::kNumAxes; ++a) {
+    const auto& ax = p.hydraulics.axis[a];
+    // Rate frame: a positive rate is a positive command except for the bucket.
+    const bool flip = hydraulics::kCommandToRate[a] < 0;
+    c.rate_limit_pos[a] = flip ? ax.negative.speed_limit : ax.positive.speed_limit;
+    c.rate_limit_neg[a] = flip ? ax.positive.speed_limit : ax.negative.speed_limit;
+  }
+  return c;
+}
+
+policy::ActionFilterConfig FilterConfigFor(const hydraulics::MachineParams& p, double smoothing) {
+  policy::ActionFilterConfig c;
+  c.smoothing = smoothing;
+  for (std::size_t a = 0; a < core::kNumAxes; ++a) {
+    c.speed_limit_pos[a] = p.hydraulics.axis[a].positive.speed_limit;
+    c.speed_limit_neg[a] = p.hydraulics.axis[a].negative.speed_limit;
+  }
+  return c;
+}
+
+hydraulics::MachineParams Randomize(const hydraulics::MachineParams& nominal,
+                                    const RandomizationConfig& r, std::mt19937_64& rng) {
+  hydraulics::MachineParams p = nominal;
+  for (auto& ax : p.hydraulics.axis) {
+    for (hydraulics::DirectionParams* d : {&ax.positive, &ax.negative}) {
+      d->dead_zone = std::clamp(d->dead_zone * Uniform(rng, 1 - r.dead_zone, 1 + r.dead_zone), 0.0, 0.85);
+      d->speed_limit *= Uniform(rng, 1 - r.speed_limit, 1 + r.speed_limit);
+      d->lag_s *= Uniform(rng, 1 - r.lag, 1 + r.lag);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+TrackerEnvConfig LoadTrackerEnvConfig(const std::string& path) {
+  return core::LoadConfig<TrackerEnvConfig>(path);
+}
+
+hydraulics::MachineParams LoadEnvMachine(const TrackerEnvConfig& cfg) {
+  std::string path = cfg.machine;
+  if (!std::filesystem::path(path).is_absolute() && !std::filesystem::exists(path))
+    path = core::AssetPath(path);
+  return hydraulics::LoadMachineParams(path);
+}
+
+TrackerEnv::TrackerEnv(std::shared_ptr<const sim::SimWorld> world,
+                       const hydraulics::MachineParams& params, const TrackerEnvConfig& cfg)
+    : cfg_(cfg),
+      nominal_(params),
+      machine_(std::make_unique<sim::SimMachine>(world, params, cfg.sim)),
+      obs_cfg_(ObsConfigFor(params)),
+      filter_(FilterConfigFor(params, cfg.action_smoothing)) {
+  max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.sim.control_period_s)));
+  dz_pos_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, true);
+  dz_neg_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, false);
+}
+
+EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
+  const TaskSamplerConfig& t = cfg_.tasks;
+  const hydraulics::Linkage& lk = machine_->linkage();
+  const core::Kinematics& kin = core::Kinematics::Default();
+  const Eigen::Vector3d axis3 = kin.swing_axis();
+  const Eigen::Vector2d axis_xy(axis3.x(), axis3.y());
+  auto random_q = [&](double yaw_center, double yaw_span) {
+    core::JointArray q;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = lk.JointMin(core::Axis(a)), hi = lk.JointMax(core::Axis(a)),
+                   m = 0.03 * (hi - lo);
+      q[a] = Uniform(rng, lo + m, hi - m);
+    }
+    const double lim = lk.StrokeMax(kSwing) - 0.05;
+    q[kSwing] = std::clamp(yaw_center + Uniform(rng, -yaw_span, yaw_span), -lim, lim);
+    return q;
+  };
+  auto tip_ok = [&](const Eigen::Vector3d& tip) {
+    const double r = (tip - axis3).head<2>().norm();
+    return tip.z() >= t.tip_z_min_m && tip.z() <= t.tip_z_max_m && r >= t.min_radius_m;
+  };
+  EpisodeSpec spec;
+  spec.task.mode = Uniform(rng, 0, 1) < t.transport_probability ? policy::TaskMode::kTransport
+                                                                : policy::TaskMode::kApproach;
+  const bool transport = spec.task.mode == policy::TaskMode::kTransport;
+  const double target_pitch =
+      core::DegToRad(transport ? t.transport_pitch_deg : t.approach_pitch_deg);
+  spec.task.target_pitch_rad = core::WrapAngle(target_pitch);
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    core::JointArray q0 = random_q(0.0, core::DegToRad(105));
+    const Eigen::Vector3d start = kin.Tip(q0);
+    if (!tip_ok(start)) continue;
+    core::JointArray q1 = random_q(q0[kSwing], core::DegToRad(t.max_yaw_change_deg));
+    // Orient the goal near the task's pitch: pitch falls one for one with the bucket angle.
+    const double goal_pitch =
+        target_pitch + core::DegToRad(Uniform(rng, -t.goal_pitch_spread_deg, t.goal_pitch_spread_deg));
+    double k = q1[kBucket] + core::AngleDiff(kin.Pitch(q1), goal_pitch);
+    const double klo = lk.JointMin(kBucket), khi = lk.JointMax(kBucket);
+    while (k < klo) k += 2 * core::kPi;
+    while (k > khi) k -= 2 * core::kPi;
+    if (k < klo) continue;
+    q1[kBucket] = k;
+    const Eigen::Vector3d goal = kin.Tip(q1);
+    if (!tip_ok(goal)) continue;
+    const double dist = (goal - start).norm();
+    if (dist < t.min_distance_m || dist > t.max_distance_m) continue;
+    planning::WaypointConfig wc;
+    planning::WaypointSet ws = transport ? planning::TransportWaypoints(start, goal, axis_xy, wc)
+                                         : planning::ApproachWaypoints(start, goal, axis_xy, wc);
+    spec.q0 = q0;
+    spec.task.points = ws.points;
+    if (spec.task.points.empty() || (spec.task.points.front() - start).norm() > 1e-9)
+      spec.task.points.insert(spec.task.points.begin(), start);
+    spec.task.intermediate_tol_m = t.intermediate_tol_m;
+    spec.task.endpoint_tol_m =
+        Uniform(rng, 0, 1) < t.precise_probability ? t.precise_tol_m : t.endpoint_tol_m;
+    spec.payload_kg = transport ? Uniform(rng, t.payload_min_kg, t.payload_max_kg) : 0.0;
+    return spec;
+  }
+  throw std::runtime_error("tracker env: could not sample a task (check tasks: limits)");
+}
+
+void TrackerEnv::Reset(std::mt19937_64& rng) { Reset(SampleEpisode(rng), rng); }
+
+void TrackerEnv::Reset(const EpisodeSpec& spec, std::mt19937_64& rng) {
+  machine_->set_params(spec.randomize ? Randomize(nominal_, cfg_.randomization, rng) : nominal_);
+  machine_->set_payload_kg(spec.payload_kg);
+  machine_->ResetJoints(spec.q0);
+  std::string why;
+  if (!machine_->Activate(core::CommandMode::kVelocity, &why))
+    throw std::runtime_error("tracker env: " + why);
+  machine_->Read(&state_);
+  task_ = spec.task;
+  progress_.Reset(task_, state_.tip_pos_m);
+  filter_.Reset();
+  prev_action_ = {0, 0, 0, 0};
+  steps_ = 0;
+  done_ = false;
+  terms_ = RewardTerms{};
+  MakeObservation();
+}
+
+RewardTerms TrackerEnv::ComputeReward(const RewardConfig& r, const policy::TrackerTask& task,
+                                      int arrivals, bool completed, double rho_gain,
+                                      double target_distance, double path_distance, double pitch,
+                                      const core::AxisArray& a, const core::AxisArray& prev,
+                                      const core::AxisArray& dz_pos, const core::AxisArray& dz_neg,
+                                      bool final_transport_leg, double final_distance,
+                                      double swing_velocity_norm) {
+  RewardTerms t;
+  t.progress = r.progress * rho_gain;
+  t.distance = r.distance * target_distance / r.distance_norm_m;
+  t.path = r.path * std::max(path_distance / r.path_tube_m - 1.0, 0.0);
+  t.pitch = r.pitch * std::abs(core::AngleDiff(pitch, task.target_pitch_rad)) / r.pitch_norm_rad;
+  double change = 0, magnitude = 0, dz = 0;
+  for (int i = 0; i < 4; ++i) {
+    change += (a[i] - prev[i]) * (a[i] - prev[i]);
+    magnitude += a[i] * a[i];
+    const double d = std::min(r.dead_zone_margin * (a[i] >= 0 ? dz_pos[i] : dz_neg[i]), 1.0);
+    const double mag = std::abs(a[i]);
+    if (mag > 0 && mag < d) {
+      const double z = mag / d;
+      dz += 4 * z * (1 - z);
+    }
+  }
+  t.action = r.action_change * change / 4 + r.action_magnitude * magnitude / 4;
+  t.step = r.step_cost;
+  t.dead_zone = r.dead_zone * dz;
+  if (final_transport_leg) {
+    const double v = std::clamp(swing_velocity_norm, -1.0, 1.0), asw = a[kSwing];
+    const double push = std::max(v * asw, 0.0);
+    t.stop = std::max(1 - final_distance / r.stop_radius_m, 0.0) *
+             (r.stop_velocity * v * v + r.stop_command * push * push);
+  }
+  t.bonus = r.arrival_bonus * arrivals + (completed ? r.completion_bonus : 0.0);
+  return t;
+}
+
+double TrackerEnv::Step(const float* action) {
+  core::AxisArray a;
+  for (int i = 0; i < 4; ++i)
+    a[i] = std::isfinite(action[i]) ? std::clamp(double(action[i]), -1.0, 1.0) : 0.0;
+  const core::Command cmd = filter_.Apply(action);
+  machine_->Write(cmd);
+  machine_->Cycle();
+  machine_->Read(&state_);
+  const int last = int(task_.points.size()) - 1;
+  const bool was_final_transport =
+      task_.mode == policy::TaskMode::kTransport && progress_.target_index() == last;
+  const double rho0 = progress_.progress(task_);
+  const int arrivals = progress_.Update(task_, state_.tip_pos_m);
+  const double rho_gain = progress_.progress(task_) - rho0;
+  const double w = state_.swing_rate_radps;
+  const double v_norm = w / (w >= 0 ? obs_cfg_.rate_limit_pos[kSwing] : obs_cfg_.rate_limit_neg[kSwing]);
+  terms_ = ComputeReward(cfg_.reward, task_, arrivals, progress_.done(), rho_gain,
+                         progress_.target_distance(), progress_.path_distance(),
+                         state_.bucket_pitch_rad, a, prev_action_, dz_pos_, dz_neg_,
+                         was_final_transport || (task_.mode == policy::TaskMode::kTransport &&
+                                                 progress_.target_index() == last),
+                         (task_.points[last] - state_.tip_pos_m).norm(), v_norm);
+  prev_action_ = a;
+  ++steps_;
+  done_ = progress_.done() || steps_ >= max_steps_;
+  MakeObservation();
+  return terms_.total();
+}
+
+void TrackerEnv::MakeObservation() {
+  if (!policy::BuildTrackerObservation(obs_cfg_, state_, task_, progress_,
+                                       double(steps_) / max_steps_, prev_action_, obs_))
+    throw std::runtime_error("tracker env: non-finite observation");
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TrackerEnvPool::TrackerEnvPool(int num_envs, int num_threads, const TrackerEnvConfig& cfg,
+                               const hydraulics::MachineParams& params) {
+  if (num_envs < 1) throw std::invalid_argument("env pool: --envs must be >= 1");
+  auto world = sim::SimWorld::Default();
+  for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TrackerEnv>(world, params, cfg));
+  rngs_.resize(num_envs);
+  const int n = num_envs * policy::kTrackerObsDim;
+  obs_.assign(n, 0.f);
+  terminal_obs_.assign(n, 0.f);
+  rewards_.assign(num_envs, 0.f);
+  dones_.assign(num_envs, 0);
+  truncated_.assign(num_envs, 0);
+  successes_.assign(num_envs, 0);
+  num_threads = std::clamp(num_threads, 1, num_envs);
+  for (int w = 1; w < num_threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+}
+
+TrackerEnvPool::~TrackerEnvPool() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    stop_ = true;
+  }
+  cv_start_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void TrackerEnvPool::WorkerLoop(int worker) {
+  std::uint64_t seen = 0;
+  const int nthreads = int(workers_.size()) + 1;
+  for (;;) {
+    const std::function<void(int)>* job;
+    {
+      std::unique_lock<std::mutex> lk(mu_);
+      cv_start_.wait(lk, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      job = job_;
+    }
+    const int n = num_envs(), begin = n * worker / nthreads, end = n * (worker + 1) / nthreads;
+    for (int i = begin; i < end; ++i) (*job)(i);
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      if (--pending_ == 0) cv_done_.notify_one();
+    }
+  }
+}
+
+void TrackerEnvPool::RunParallel(const std::function<void(int)>& fn) {
+  const int nthreads = int(workers_.size()) + 1;
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    job_ = &fn;
+    pending_ = nthreads - 1;
+    ++generation_;
+  }
+  cv_start_.notify_all();
+  const int n = num_envs(), end = n / nthreads;
+  for (int i = 0; i < end; ++i) fn(i);
+  std::unique_lock<std::mutex> lk(mu_);
+  cv_done_.wait(lk, [&] { return pending_ == 0; });
+}
+
+void TrackerEnvPool::Reset(std::uint64_t seed) {
+  for (int i = 0; i < num_envs(); ++i) rngs_[i].seed(seed + std::uint64_t(i));
+  RunParallel([&](int i) {
+    envs_[i]->Reset(rngs_[i]);
+    std::copy_n(envs_[i]->observation(), policy::kTrackerObsDim, &obs_[i * policy::kTrackerObsDim]);
+    dones_[i] = truncated_[i] = successes_[i] = 0;
+    rewards_[i] = 0;
+  });
+}
+
+void TrackerEnvPool::Step(const float* actions) {
+  actions_ = actions;
+  RunParallel([&](int i) {
+    TrackerEnv& e = *envs_[i];
+    rewards_[i] = float(e.Step(actions_ + i * policy::kTrackerActDim));
+    dones_[i] = e.done();
+    truncated_[i] = e.truncated();
+    successes_[i] = e.done() && e.success();
+    float* o = &obs_[i * policy::kTrackerObsDim];
+    std::copy_n(e.observation(), policy::kTrackerObsDim, o);
+    if (e.done()) {
+      std::copy_n(o, policy::kTrackerObsDim, &terminal_obs_[i * policy::kTrackerObsDim]);
+      e.Reset(rngs_[i]);
+      std::copy_n(e.observation(), policy::kTrackerObsDim, o);
+    }
+  });
+}
+
+}  // namespace autodig::envs

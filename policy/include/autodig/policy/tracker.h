@@ -1,0 +1,112 @@
+// The RL Tracker's runtime pieces shared by training (envs/) and deployment (deploy/): waypoint
+// progress along a task, the 38-D observation, and the action filter that turns policy outputs
+// into velocity references. Nothing here knows about MuJoCo.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "autodig/core/axes.h"
+#include "autodig/core/state.h"
+
+namespace autodig::policy {
+
+inline constexpr int kTrackerObsDim = 38;
+inline constexpr int kTrackerActDim = 4;
+// Names the observation layout below; checkpoints carry it and loaders check it.
+inline constexpr const char* kTrackerObsContract = "tracker_obs.v1";
+
+enum class TaskMode : std::uint8_t { kApproach = 0, kTransport = 1 };
+
+// A waypoint task: points[0] is where the tip starts, the tracker heads for points[1..].
+struct TrackerTask {
+  std::vector<Eigen::Vector3d> points;  // machine frame [m]
+  TaskMode mode = TaskMode::kApproach;
+  double target_pitch_rad = 1.2217304763960306;  // 70 deg approach; 180 deg transport
+  double intermediate_tol_m = 0.40;
+  double endpoint_tol_m = 0.25;
+};
+
+// Progress along a task: the waypoint being tracked, arrivals, distance to the reference path.
+class TrackerProgress {
+ public:
+  void Reset(const TrackerTask& task, const Eigen::Vector3d& tip);
+  // Advances with the latest tip; returns how many waypoints were reached in this update.
+  int Update(const TrackerTask& task, const Eigen::Vector3d& tip);
+
+  int target_index() const { return target_; }  // index into task.points (>= 1)
+  bool done() const { return done_; }           // final waypoint reached
+  // Normalized waypoint-index progress rho in [0, 1] (updated on arrival).
+  double progress(const TrackerTask& task) const;
+  double path_distance() const { return d_path_; }  // tip to the reference polyline [m]
+  double target_distance() const { return d_target_; }
+
+ private:
+  int target_ = 1;
+  bool done_ = false;
+  double d_path_ = 0.0, d_target_ = 0.0;
+};
+
+// Distance from p to the polyline through points [m].
+double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p);
+
+// Normalization of the observation (MACHINE-FACTS "The tracker's 38-D observation").
+struct TrackerObsConfig {
+  // Cylinder encoder strokes [m] (boom, stick, bucket).
+  core::CylArray stroke_min{0.080, 0.060, 0.060};
+  core::CylArray stroke_max{0.190, 0.220, 0.160};
+  // Speed limits per axis in the RATE frame (encoder m/s, yaw rad/s) for positive and
+  // negative rates: velocities are divided by the limit of their direction.
+  core::AxisArray rate_limit_pos{0.0351, 0.0444, 0.0419, 0.35};
+  core::AxisArray rate_limit_neg{0.0185, 0.0357, 0.0342, 0.35};
+  double position_norm_m = 1.5;     // tip position and waypoint errors
+  double velocity_scale_mps = 0.3;  // tip velocity
+  double pitch_norm_rad = 3.141592653589793;
+  double pitch_rate_norm_radps = 3.141592653589793;  // 180 deg/s
+  double tube_norm_m = 0.04;                         // tube deviation d_path / 0.04
+};
+
+// Builds the 38-D observation into out[0..37]. Returns false (and leaves out untouched) if any
+// value would not be finite: the runtime refuses such an observation. Does not allocate.
+//  [0..5]  cylinder positions in [-1, 1], cylinder velocities / limit, clamped
+//  [6..8]  sin(yaw), cos(yaw), yaw rate / limit
+//  [9..14] tip / position_norm, tip velocity / velocity_scale
+//  [15..23] errors (w - tip)/position_norm to the tracked, the next, and the final waypoint
+//  [24..26] path progress rho, tube deviation d_path/tube_norm (clamped to 10), terminal flag
+//  [27..28] task one-hot (approach, transport)
+//  [29]    episode progress in [0, 1]
+//  [30..33] previous action in [-1, 1]
+//  [34..37] pitch, target pitch, pitch error (shortest angle) over pitch_norm; pitch rate
+bool BuildTrackerObservation(const TrackerObsConfig& cfg, const core::MachineState& state,
+                             const TrackerTask& task, const TrackerProgress& progress,
+                             double episode_progress, const core::AxisArray& prev_action,
+                             float* out);
+
+// Policy action -> velocity command: clamp to [-1, 1] (NaN -> 0), first-order smoothing, then
+// scale by the command-direction speed limits (the same limits the STM32's loop uses).
+struct ActionFilterConfig {
+  // New-action weight of the smoothing (1 = no smoothing).
+  double smoothing = 0.6;
+  // Command-direction speed limits: cylinder m/s (positive: boom/stick lengthen, bucket
+  // shortens), swing rad/s.
+  core::AxisArray speed_limit_pos{0.0351, 0.0444, 0.0342, 0.35};
+  core::AxisArray speed_limit_neg{0.0185, 0.0357, 0.0419, 0.35};
+};
+
+class ActionFilter {
+ public:
+  explicit ActionFilter(const ActionFilterConfig& cfg = {}) : cfg_(cfg) {}
+  void Reset() { filtered_ = {0, 0, 0, 0}; }
+  // Returns the velocity command for a raw policy action. Does not allocate.
+  core::Command Apply(const float* action);
+  const core::AxisArray& filtered() const { return filtered_; }  // in [-1, 1]
+  const ActionFilterConfig& config() const { return cfg_; }
+
+ private:
+  ActionFilterConfig cfg_;
+  core::AxisArray filtered_{0, 0, 0, 0};
+};
+
+}  // namespace autodig::policy
