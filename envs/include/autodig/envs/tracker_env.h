@@ -83,8 +83,8 @@ struct TaskSamplerConfig {
   double transport_pitch_deg = 180.0;
   // Goal pitch drawn within +- this of the target pitch (keeps goals orientable).
   double goal_pitch_spread_deg = 20.0;
-  double min_distance_m = 0.10;
-  double max_distance_m = 1.2;
+  double min_distance_m = 0.30;
+  double max_distance_m = 0.9;
   double max_yaw_change_deg = 100.0;
   double tip_z_min_m = -0.80;
   double tip_z_max_m = 0.25;

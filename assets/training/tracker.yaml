@@ -1,0 +1,49 @@
+# RL Tracker training: the paper's defaults ("Motion policy"). `autodig train tracker` saves the
+# effective version of this file as config.yaml beside every run.
+threads: 2
+ppo:
+  num_envs: 80          # 80 envs x horizon 128 = the 10240-sample buffer
+  total_steps: 2000000
+  buffer_size: 10240
+  minibatch_size: 1024
+  epochs: 3
+  learning_rate: 1.0e-4
+  clip_range: 0.2
+  gae_lambda: 0.95
+  gamma: 0.99
+  horizon: 128
+  hidden_layers: 2
+  hidden_units: 256
+env:
+  machine: machines/training.yaml
+  episode_time_s: 20.0
+  action_smoothing: 0.6
+  sim:
+    timestep_s: 0.01
+    control_period_s: 0.05
+  reward:
+    progress: 5.0
+    distance: 0.3
+    distance_norm_m: 1.13
+    path: 0.5
+    path_tube_m: 0.04
+    pitch: 0.2
+    action_change: 0.05
+    action_magnitude: 0.01
+    step_cost: 0.001
+    dead_zone: 0.03
+    dead_zone_margin: 1.1
+    arrival_bonus: 1.0
+    completion_bonus: 10.0
+  randomization:
+    dead_zone: 0.15
+    speed_limit: 0.10
+    lag: 0.25
+  tasks:
+    transport_probability: 0.5
+    approach_pitch_deg: 70.0
+    transport_pitch_deg: 180.0
+    intermediate_tol_m: 0.40
+    endpoint_tol_m: 0.25
+    precise_probability: 0.3
+    precise_tol_m: 0.02

@@ -1,0 +1,1 @@
+autodig_add_test(eval_target_study_test SOURCES target_study_test.cc DEPS autodig::eval)

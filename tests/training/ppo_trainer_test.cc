@@ -1,0 +1,335 @@
+// Tests training/ppo_trainer.h end to end on a toy point-mass VecEnv: learning, thread-count
+// independence, resume checkpoints, exported policies, config loading and progress outputs.
+#include "autodig/training/ppo_trainer.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "autodig/core/config.h"
+#include "autodig/core/files.h"
+#include "autodig/training/ppo_math.h"
+#include "autodig/training/progress.h"
+#include "point_mass_env.h"
+
+namespace autodig::training {
+namespace {
+
+using testing::PointMassEnv;
+
+// Small and fast: 8 envs × 128 steps per rollout, 64-unit nets, a larger lr than the paper's.
+PpoConfig ToyConfig() {
+  PpoConfig c;
+  c.num_envs = 8;
+  c.buffer_size = 1024;
+  c.minibatch_size = 256;
+  c.hidden_units = 64;
+  c.learning_rate = 1e-3;
+  c.total_steps = 60 * 1024;
+  return c;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    static int n = 0;
+    path_ = std::filesystem::temp_directory_path() /
+            ("autodig_ppo_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string operator/(const std::string& f) const { return (path_ / f).string(); }
+  std::string str() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Success rate of a deterministic (exported) policy on fresh episodes.
+double EvaluatePolicy(const policy::Mlp& mlp, std::uint64_t seed, int episodes) {
+  PointMassEnv env(8);
+  env.Reset(seed);
+  int done = 0, succ = 0;
+  std::vector<float> act(8 * 2);
+  while (done < episodes) {
+    for (int e = 0; e < 8; ++e) mlp.Forward(env.observations() + e * 4, act.data() + e * 2);
+    env.Step(act.data());
+    for (int e = 0; e < 8; ++e)
+      if (env.dones()[e]) {
+        ++done;
+        succ += env.successes()[e];
+      }
+  }
+  return double(succ) / done;
+}
+
+TEST(PpoTrainerTest, LearnsToReachGoals) {
+  TempDir dir;
+  PpoConfig cfg = ToyConfig();
+  PointMassEnv env(cfg.num_envs);
+  TrainOptions opt;
+  opt.seed = 1;
+  opt.out_dir = dir.str();
+  PpoTrainer trainer(cfg, &env, opt);
+  EXPECT_EQ(trainer.rollout_steps_per_env(), 128);
+  trainer.Train();
+  const auto& h = trainer.history();
+  ASSERT_EQ(h.size(), 60u);
+  EXPECT_EQ(trainer.steps(), 60 * 1024);
+  auto mean_success = [&](std::size_t a, std::size_t b) {
+    double s = 0;
+    int n = 0;
+    for (std::size_t i = a; i < b; ++i)
+      if (std::isfinite(h[i].success_rate)) s += h[i].success_rate, ++n;
+    return n ? s / n : 0.0;
+  };
+  const double early = mean_success(0, 3), late = mean_success(h.size() - 5, h.size());
+  std::printf("success early %.3f late %.3f, return early %.2f late %.2f, learner %.0f samples/s\n",
+              early, late, h[0].mean_return, h.back().mean_return, h.back().learner_samples_per_s);
+  EXPECT_LT(early, 0.4);
+  EXPECT_GT(late, 0.85);
+  EXPECT_GT(h.back().mean_return, h[0].mean_return);
+
+  // Outputs: effective config, CSV, curve, resume checkpoint, exported policy.
+  for (const char* f :
+       {"config.yaml", "progress.csv", "learning_curve.png", "checkpoint.bin", "policy.bin"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  EXPECT_EQ(core::LoadConfig<PpoConfig>(dir / "config.yaml").hidden_units, 64);
+  cv::Mat png = cv::imread(dir / "learning_curve.png");
+  EXPECT_EQ(png.cols, 900);
+  EXPECT_EQ(png.rows, 640);
+
+  // The exported deterministic policy works on held-out episodes.
+  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v1", 4, 2});
+  const double eval = EvaluatePolicy(mlp, 777, 200);
+  std::printf("exported policy success on held-out episodes: %.3f\n", eval);
+  EXPECT_GT(eval, 0.9);
+}
+
+// A 38-D, 4-action stand-in for the tracker env: the paper-sized nets end to end.
+class Wide : public VecEnv {
+ public:
+  static constexpr int kN = 16;
+  Wide() : obs_(kN * 38), rew_(kN), flags_(kN), k_(0) {}
+  int num_envs() const override { return kN; }
+  int obs_dim() const override { return 38; }
+  int act_dim() const override { return 4; }
+  void Reset(std::uint64_t seed) override {
+    rng_.seed(seed);
+    Fill();
+  }
+  const float* observations() const override { return obs_.data(); }
+  void Step(const float* a) override {
+    for (int e = 0; e < kN; ++e)
+      rew_[std::size_t(e)] = -std::abs(a[e * 4] - obs_[std::size_t(e) * 38]);
+    ++k_;
+    std::fill(flags_.begin(), flags_.end(), std::uint8_t(k_ % 128 == 0));
+    Fill();
+  }
+  const float* rewards() const override { return rew_.data(); }
+  const std::uint8_t* dones() const override { return flags_.data(); }
+  const std::uint8_t* truncated() const override { return flags_.data(); }
+  const std::uint8_t* successes() const override { return flags_.data(); }
+  const float* terminal_observations() const override { return obs_.data(); }
+
+ private:
+  void Fill() {
+    // Offsets and scales per element so that the normalizer has something to do.
+    for (std::size_t i = 0; i < obs_.size(); ++i)
+      obs_[i] = float((i % 38) * 0.5 + (1 + i % 38) * 0.3 * StdNormalF());
+  }
+  double StdNormalF() { return std::normal_distribution<double>()(rng_); }
+  std::vector<float> obs_, rew_;
+  std::vector<std::uint8_t> flags_;
+  long long k_;
+  std::mt19937_64 rng_;
+};
+
+TEST(PpoTrainerTest, PaperSizedExportMatchesTrainer) {
+  TempDir dir;
+  PpoConfig cfg;  // paper defaults: 38-256-256-4, buffer 10240, minibatch 1024
+  Wide env;
+  PpoTrainer t(cfg, &env, TrainOptions{});
+  EXPECT_EQ(t.rollout_steps_per_env(), 640);
+  TrainProgress p = t.Update();
+  EXPECT_EQ(p.steps, 10240);
+  EXPECT_GT(p.approx_kl, 0.0);
+  std::printf("paper-sized update: rollout %.3f s, learn %.3f s (%.0f samples/s)\n", p.rollout_s,
+              p.update_s, p.learner_samples_per_s);
+  t.ExportPolicy(dir / "policy.bin");
+  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v1", 38, 4});
+  EXPECT_EQ(mlp.layer_sizes(), (std::vector<int>{38, 256, 256, 4}));
+  std::vector<float> batch(env.observations(), env.observations() + 16 * 38), a_t(16 * 4);
+  t.Act(batch.data(), 16, a_t.data());
+  double worst = 0;
+  for (int e = 0; e < 16; ++e) {
+    float a[4];
+    mlp.Forward(batch.data() + e * 38, a);
+    for (int j = 0; j < 4; ++j)
+      worst = std::max(worst, double(std::abs(a[j] - a_t[std::size_t(e * 4 + j)])));
+  }
+  // Same normalization arithmetic; only GEMM vs GEMV summation order differs (~1e-7).
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(PpoTrainerTest, ResultsDoNotDependOnThreadCount) {
+  PpoConfig cfg = ToyConfig();
+  std::vector<float> params[2];
+  for (int threads : {1, 2}) {
+    PointMassEnv env(cfg.num_envs);
+    TrainOptions opt;
+    opt.seed = 5;
+    opt.threads = threads;
+    PpoTrainer t(cfg, &env, opt);
+    t.Update();
+    t.Update();
+    params[threads - 1] = t.ExportPolicyCheckpoint().params;
+  }
+  EXPECT_EQ(params[0], params[1]);
+}
+
+TEST(PpoTrainerTest, CheckpointRoundTripRestoresEverything) {
+  TempDir dir;
+  PpoConfig cfg = ToyConfig();
+  PointMassEnv env(cfg.num_envs);
+  TrainOptions opt;
+  opt.seed = 3;
+  PpoTrainer a(cfg, &env, opt);
+  a.Update();
+  a.Update();
+  a.SaveCheckpoint(dir / "a.bin");
+
+  PointMassEnv env2(cfg.num_envs);
+  PpoTrainer b(cfg, &env2, opt);
+  b.LoadCheckpoint(dir / "a.bin");
+  EXPECT_EQ(b.steps(), a.steps());
+  EXPECT_EQ(b.history().size(), 2u);
+  // Parameters, Adam moments, counters, RNG, normalizer and history all survive: re-saving
+  // gives the same bytes.
+  b.SaveCheckpoint(dir / "b.bin");
+  EXPECT_EQ(core::ReadFile(dir / "a.bin"), core::ReadFile(dir / "b.bin"));
+  // Training continues from there.
+  TrainProgress p = b.Update();
+  EXPECT_EQ(p.steps, 3 * 1024);
+  EXPECT_EQ(p.update, 3);
+  // A resume checkpoint is also a loadable policy.
+  EXPECT_NO_THROW(policy::LoadPolicy(dir / "a.bin", {"tracker_obs.v1", 4, 2}));
+}
+
+TEST(PpoTrainerTest, ResumeRejectsMismatchedCheckpoints) {
+  TempDir dir;
+  PpoConfig cfg = ToyConfig();
+  PointMassEnv env(cfg.num_envs);
+  TrainOptions opt;
+  PpoTrainer a(cfg, &env, opt);
+  a.ExportPolicy(dir / "export.bin");
+  a.SaveCheckpoint(dir / "full.bin");
+  auto expect_error = [&](PpoTrainer& t, const std::string& path, const std::string& what) {
+    try {
+      t.LoadCheckpoint(path);
+      FAIL() << "no error, expected: " << what;
+    } catch (const policy::CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  PpoTrainer same(cfg, &env, opt);
+  expect_error(same, dir / "export.bin", "missing section");
+  PpoConfig wide = cfg;
+  wide.hidden_units = 32;
+  PpoTrainer other(wide, &env, opt);
+  expect_error(other, dir / "full.bin", "layer sizes");
+  TrainOptions other_contract = opt;
+  other_contract.contract_name = "dig_obs.v1";
+  PpoTrainer c(cfg, &env, other_contract);
+  expect_error(c, dir / "full.bin", "observation contract");
+  EXPECT_THROW(policy::LoadPolicy(dir / "export.bin", {"tracker_obs.v1", 38, 4}),
+               policy::CheckpointError);
+}
+
+TEST(PpoTrainerTest, ShippedConfigHasThePapersSettings) {
+  PpoConfig c = LoadPpoConfig(core::AssetPath("training/tracker_ppo.yaml"));
+  EXPECT_EQ(c.minibatch_size, 1024);
+  EXPECT_EQ(c.buffer_size, 10240);
+  EXPECT_EQ(c.learning_rate, 1e-4);
+  EXPECT_EQ(c.clip_range, 0.2);
+  EXPECT_EQ(c.gae_lambda, 0.95);
+  EXPECT_EQ(c.gamma, 0.99);
+  EXPECT_EQ(c.epochs, 3);
+  EXPECT_EQ(c.horizon, 128);
+  EXPECT_EQ(c.total_steps, 2'000'000);
+  EXPECT_EQ(c.hidden_layers, 2);
+  EXPECT_EQ(c.hidden_units, 256);
+  // Defaults in the struct equal the shipped file.
+  EXPECT_EQ(core::ConfigToYaml(c), core::ConfigToYaml(PpoConfig{}));
+  EXPECT_THROW(core::LoadConfigFromString<PpoConfig>("clip_range: -1", "x.yaml"),
+               core::ConfigError);
+  try {
+    core::LoadConfigFromString<PpoConfig>("batch: 3", "x.yaml");
+    FAIL();
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.yaml: key 'batch'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PpoTrainerTest, RejectsMinibatchLargerThanRollout) {
+  PpoConfig cfg = ToyConfig();
+  cfg.minibatch_size = 4096;
+  PointMassEnv env(cfg.num_envs);
+  EXPECT_THROW(PpoTrainer(cfg, &env, TrainOptions{}), std::invalid_argument);
+}
+
+TEST(PpoTrainerTest, RejectsEnvCountDifferentFromConfig) {
+  PpoConfig cfg = ToyConfig();
+  PointMassEnv env(cfg.num_envs + 1);
+  EXPECT_THROW(PpoTrainer(cfg, &env, TrainOptions{}), std::invalid_argument);
+}
+
+TEST(ProgressTest, PlainAndTtyModes) {
+  TrainProgress p;
+  p.total_steps = 1000;
+  p.steps_per_s = 250;
+  p.mean_return = 1.5;
+  p.success_rate = 0.25;
+  std::string plain, tty;
+  for (bool is_tty : {false, true}) {
+    char* buf = nullptr;
+    std::size_t len = 0;
+    std::FILE* f = open_memstream(&buf, &len);
+    ProgressPrinter pr(f, 2, is_tty);
+    for (int u = 1; u <= 4; ++u) {
+      p.update = u;
+      p.steps = 250 * u;
+      p.eta_s = (1000 - p.steps) / 250.0;
+      pr(p);
+    }
+    std::fclose(f);
+    (is_tty ? tty : plain) = std::string(buf, len);
+    std::free(buf);
+  }
+  // Plain: the first update, every 2nd, and the last -> updates 1, 2, 4.
+  EXPECT_EQ(std::count(plain.begin(), plain.end(), '\n'), 3) << plain;
+  EXPECT_EQ(plain.find('\r'), std::string::npos);
+  EXPECT_NE(plain.find("250 steps/s"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("success 25%"), std::string::npos) << plain;
+  // TTY: redrawn in place four times, one newline at the end.
+  EXPECT_EQ(std::count(tty.begin(), tty.end(), '\r'), 4);
+  EXPECT_EQ(std::count(tty.begin(), tty.end(), '\n'), 1);
+  EXPECT_NE(tty.find("100%"), std::string::npos);
+  EXPECT_EQ(FormatDuration(3725), "1h02m");
+  EXPECT_EQ(FormatDuration(185), "3m05s");
+}
+
+TEST(ProgressTest, CsvHasOneRowPerUpdate) {
+  std::vector<TrainProgress> h(3);
+  for (int i = 0; i < 3; ++i) h[std::size_t(i)].update = i + 1;
+  std::string csv = ProgressCsv(h);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+  EXPECT_EQ(csv.rfind("update,steps,", 0), 0u);
+}
+
+}  // namespace
+}  // namespace autodig::training

@@ -1,0 +1,44 @@
+// Progress reporting for long training jobs: a one-line bar on a terminal, plain lines
+// otherwise; the CSV log and the learning-curve PNG.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "autodig/training/ppo_trainer.h"
+
+namespace autodig::training {
+
+// On a TTY: a progress bar redrawn in place (steps/s, ETA, return, success). Otherwise one plain
+// line every `every` updates (and always the last).
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(std::FILE* out = stderr, int every = 10);
+  // Forces the plain or TTY mode (tests).
+  ProgressPrinter(std::FILE* out, int every, bool tty);
+  void operator()(const TrainProgress& p);
+  // Ends the in-place line on a TTY.
+  void Finish();
+
+ private:
+  std::FILE* out_;
+  int every_;
+  bool tty_;
+  bool open_line_ = false;
+};
+
+// "1h02m", "3m05s", "12s".
+std::string FormatDuration(double seconds);
+// One-line summary used by both modes.
+std::string FormatProgress(const TrainProgress& p);
+
+// Header plus one row per update.
+std::string ProgressCsv(const std::vector<TrainProgress>& history);
+void WriteProgressCsv(const std::string& path, const std::vector<TrainProgress>& history);
+
+// Two panels (mean episode return, success rate) against env steps, written atomically.
+void WriteLearningCurvePng(const std::string& path, const std::vector<TrainProgress>& history,
+                           const std::string& title = "PPO learning curve");
+
+}  // namespace autodig::training
