@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The main job, from a fresh clone: install what is missing, build, train the RL Tracker with the
+# paper's defaults (2M steps, PPO, 80 vectorized MuJoCo environments), then evaluate it on
+# held-out random tasks, on the P01-P10 task file and on the Table II motion protocol.
+#
+#   scripts/train-tracker.sh [OUT_DIR] [extra `autodig train tracker` options...]
+#
+# OUT_DIR defaults to runs/tracker-YYYYmmdd-HHMMSS. Re-running with --resume OUT_DIR continues
+# an interrupted run from its last checkpoint.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:-runs/tracker-$(date +%Y%m%d-%H%M%S)}
+[ $# -gt 0 ] && shift
+scripts/setup.sh
+scripts/build.sh > /tmp/autodig-build.log 2>&1 || { tail -40 /tmp/autodig-build.log; exit 1; }
+BIN=build/bin/autodig
+mkdir -p "$OUT"
+if [ -f "$OUT/checkpoint.bin" ] && [ ! -f "$OUT/policy.bin" ]; then
+  echo "== resuming $OUT from its checkpoint"
+  "$BIN" train tracker --resume "$OUT" "$@"
+elif [ ! -f "$OUT/policy.bin" ]; then
+  echo "== training the RL Tracker into $OUT"
+  "$BIN" train tracker --out "$OUT" "$@"
+fi
+echo "== held-out random tasks (intermediate 40 cm, endpoint 25 cm)"
+"$BIN" eval tracker --policy "$OUT/policy.bin" --episodes 200 --json "$OUT/eval_tracker.json"
+echo "== P01-P10 task file"
+"$BIN" eval tracker --policy "$OUT/policy.bin" --tasks assets/tasks/p01_p10.yaml --json "$OUT/eval_p01_p10.json"
+echo "== Table II: RL Tracker vs DLS"
+"$BIN" eval motion --policy "$OUT/policy.bin" --json "$OUT/eval_motion.json"
+echo
+echo "results in $OUT:"
+echo "  policy.bin (deployable policy), checkpoint.bin (resume), learning_curve.png, progress.csv,"
+echo "  tracker_config.yaml (effective config), eval_tracker.json, eval_p01_p10.json, eval_motion.json"

@@ -1,0 +1,192 @@
+// envs/tracker_env: reward terms of Eq. (2), observation contract, feasibility of the sampled
+// tasks, and a thread-count-independent env pool.
+#include "autodig/envs/tracker_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "autodig/core/files.h"
+#include "autodig/planning/dls.h"
+#include "autodig/planning/ik.h"
+
+namespace autodig::envs {
+namespace {
+
+using core::AxisArray;
+
+hydraulics::MachineParams Machine() {
+  return hydraulics::LoadMachineParams(core::AssetPath("machines/training.yaml"));
+}
+
+policy::TrackerTask Task(policy::TaskMode mode) {
+  policy::TrackerTask t;
+  t.mode = mode;
+  t.target_pitch_rad = mode == policy::TaskMode::kApproach ? core::DegToRad(70) : core::kPi;
+  t.points = {{1.0, 0, -0.3}, {1.0, 0.3, -0.3}, {1.0, 0.6, -0.3}};
+  return t;
+}
+
+const AxisArray kZero{0, 0, 0, 0};
+const AxisArray kDz{0.1, 0.2, 0.1, 0.2};
+
+RewardTerms Reward(const RewardConfig& r, int arrivals = 0, bool completed = false,
+                   double rho_gain = 0, double dist = 0, double path = 0, double pitch = 1.2217,
+                   AxisArray a = kZero, AxisArray prev = kZero, bool final_leg = false,
+                   double final_dist = 1.0, double v = 0.0,
+                   policy::TaskMode mode = policy::TaskMode::kApproach) {
+  return TrackerEnv::ComputeReward(r, Task(mode), arrivals, completed, rho_gain, dist, path, pitch,
+                                   a, prev, kDz, kDz, final_leg, final_dist, v);
+}
+
+TEST(TrackerRewardTest, ProgressTermIsFiveTimesRhoGain) {
+  RewardConfig r;
+  EXPECT_NEAR(Reward(r, 0, false, 0.5).progress, 2.5, 1e-12);
+}
+
+TEST(TrackerRewardTest, DistanceTermIsNormalizedBy113) {
+  RewardConfig r;
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0.565).distance, 0.3 * 0.5, 1e-12);
+}
+
+TEST(TrackerRewardTest, PathTermIsZeroInsideTheTubeAndLinearOutside) {
+  RewardConfig r;
+  EXPECT_EQ(Reward(r, 0, false, 0, 0, 0.04).path, 0.0);
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0.12).path, 0.5 * (0.12 / 0.04 - 1), 1e-12);
+}
+
+TEST(TrackerRewardTest, PitchTermUsesShortestAngleOver180) {
+  RewardConfig r;
+  // Transport target 180 deg, pitch -170 deg: 10 deg error across the seam.
+  RewardTerms t = Reward(r, 0, false, 0, 0, 0, core::DegToRad(-170), kZero, kZero, false, 1, 0,
+                         policy::TaskMode::kTransport);
+  EXPECT_NEAR(t.pitch, 0.2 * 10.0 / 180.0, 1e-9);
+}
+
+TEST(TrackerRewardTest, ActionCostIsMeanSquaredChangeAndMagnitude) {
+  RewardConfig r;
+  AxisArray a{1, 0, 0, 0}, prev{0, 0, 0, 0};
+  RewardTerms t = Reward(r, 0, false, 0, 0, 0, 1.2217, a, prev);
+  EXPECT_NEAR(t.action, 0.05 * 1.0 / 4 + 0.01 * 1.0 / 4, 1e-12);
+}
+
+TEST(TrackerRewardTest, StepCostIsConstant) { EXPECT_EQ(Reward(RewardConfig{}).step, 0.001); }
+
+TEST(TrackerRewardTest, DeadZoneCostPeaksMidZoneAndVanishesAtZeroAndBeyond) {
+  RewardConfig r;
+  const double D = std::min(1.1 * 0.1, 1.0);  // boom threshold with margin
+  AxisArray mid{D / 2, 0, 0, 0}, zero = kZero, beyond{D * 1.01, 0, 0, 0};
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0, 1.2217, mid, mid).dead_zone, 0.03 * 1.0, 1e-12);
+  EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, 1.2217, zero, zero).dead_zone, 0.0);
+  EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, 1.2217, beyond, beyond).dead_zone, 0.0);
+  // Direction-specific thresholds: a negative stick action uses the negative threshold.
+  AxisArray neg{0, -0.11, 0, 0};
+  const double z = 0.11 / (1.1 * 0.2);
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0, 1.2217, neg, neg).dead_zone, 0.03 * 4 * z * (1 - z),
+              1e-12);
+}
+
+TEST(TrackerRewardTest, BrakingCostOnlyOnTheFinalTransportLegNearTheGoal) {
+  RewardConfig r;
+  AxisArray a{0, 0, 0, 0.5};
+  // d = 0.25 m: factor 0.5; v = 0.8, a_sw = 0.5: 0.2*0.64 + 0.1*(0.4)^2.
+  RewardTerms on = Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, true, 0.25, 0.8,
+                          policy::TaskMode::kTransport);
+  EXPECT_NEAR(on.stop, 0.5 * (0.2 * 0.64 + 0.1 * 0.16), 1e-12);
+  EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, false, 0.25, 0.8).stop, 0.0);
+  EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, true, 0.6, 0.8).stop, 0.0);
+  // Braking (v and command of opposite signs) costs only the velocity part.
+  AxisArray brake{0, 0, 0, -0.5};
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0, core::kPi, brake, brake, true, 0.25, 0.8).stop,
+              0.5 * 0.2 * 0.64, 1e-12);
+}
+
+TEST(TrackerRewardTest, BonusesForArrivalAndCompletion) {
+  RewardConfig r;
+  EXPECT_EQ(Reward(r, 1, false).bonus, 1.0);
+  EXPECT_EQ(Reward(r, 1, true).bonus, 11.0);
+}
+
+TEST(TrackerEnvTest, ObservationIs38FiniteNumbersAndTaskIsSane) {
+  TrackerEnvConfig cfg;
+  TrackerEnv env(sim::SimWorld::Default(), Machine(), cfg);
+  std::mt19937_64 rng(3);
+  for (int ep = 0; ep < 20; ++ep) {
+    env.Reset(rng);
+    ASSERT_GE(env.task().points.size(), 3u);
+    EXPECT_NEAR((env.task().points[0] - env.state().tip_pos_m).norm(), 0.0, 1e-3);
+    for (int i = 0; i < policy::kTrackerObsDim; ++i) EXPECT_TRUE(std::isfinite(env.observation()[i]));
+    // Task one-hot.
+    EXPECT_EQ(env.observation()[27] + env.observation()[28], 1.0f);
+  }
+}
+
+// The sampled tasks are feasible on this machine: a damped-least-squares tracker following the
+// waypoints completes nearly all of them within the episode time.
+TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
+  TrackerEnvConfig cfg;
+  cfg.tasks.precise_probability = 0;
+  const auto params = Machine();
+  TrackerEnv env(sim::SimWorld::Default(), params, cfg);
+  planning::DlsController dls(core::Kinematics::Default(), env.machine().linkage(),
+                              planning::AxisLimitsFromParams(params),
+                              planning::BoundsFromLinkage(env.machine().linkage(), {}));
+  std::mt19937_64 rng(11);
+  int ok = 0, n = 60;
+  double steps = 0;
+  for (int ep = 0; ep < n; ++ep) {
+    EpisodeSpec spec = env.SampleEpisode(rng);
+    spec.randomize = false;
+    env.Reset(spec, rng);
+    sim::SimMachine& m = env.machine();
+    core::MachineState s;
+    m.Read(&s);
+    policy::TrackerProgress prog;
+    prog.Reset(spec.task, s.tip_pos_m);
+    for (int c = 0; c < env.max_steps() && !prog.done(); ++c) {
+      m.Write(dls.Step(s, spec.task.points[prog.target_index()], spec.task.target_pitch_rad));
+      m.Cycle();
+      m.Read(&s);
+      prog.Update(spec.task, s.tip_pos_m);
+      steps += 1;
+    }
+    ok += prog.done();
+  }
+  std::printf("DLS completed %d/%d sampled tasks, %.1f steps per episode\n", ok, n, steps / n);
+  EXPECT_GE(ok, int(0.9 * n));
+}
+
+TEST(TrackerEnvPoolTest, ResultsDoNotDependOnTheThreadCount) {
+  TrackerEnvConfig cfg;
+  const auto params = Machine();
+  TrackerEnvPool one(6, 1, cfg, params), two(6, 2, cfg, params);
+  one.Reset(42);
+  two.Reset(42);
+  std::vector<float> actions(6 * 4);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int t = 0; t < 200; ++t) {
+    for (auto& a : actions) a = u(rng);
+    one.Step(actions.data());
+    two.Step(actions.data());
+    for (int i = 0; i < 6 * policy::kTrackerObsDim; ++i)
+      ASSERT_EQ(one.observations()[i], two.observations()[i]) << "step " << t;
+    for (int i = 0; i < 6; ++i) ASSERT_EQ(one.rewards()[i], two.rewards()[i]);
+  }
+}
+
+TEST(TrackerEnvTest, NanActionsKeepTheMachineSafe) {
+  TrackerEnvConfig cfg;
+  TrackerEnv env(sim::SimWorld::Default(), Machine(), cfg);
+  std::mt19937_64 rng(9);
+  env.Reset(rng);
+  const float nan_action[4] = {NAN, NAN, NAN, NAN};
+  const core::MachineState before = env.state();
+  for (int i = 0; i < 10; ++i) env.Step(nan_action);
+  // NaN is filtered to zero: nothing moves (beyond the decay of the initial rest state).
+  EXPECT_LT((env.state().tip_pos_m - before.tip_pos_m).norm(), 1e-3);
+  for (int i = 0; i < policy::kTrackerObsDim; ++i) EXPECT_TRUE(std::isfinite(env.observation()[i]));
+}
+
+}  // namespace
+}  // namespace autodig::envs
