@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "autodig/core/files.h"
@@ -12,6 +13,17 @@
 
 namespace autodig::apps {
 namespace {
+
+// The whole field as a finite number, or nullopt.
+std::optional<double> ParseFinite(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double x = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(x)) return x;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
 
 struct ScheduleRow {
   double t = 0;
@@ -42,11 +54,13 @@ std::vector<ScheduleRow> ReadSchedule(const std::string& path) {
       throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected 6 columns, got " +
                                std::to_string(f.size()));
     ScheduleRow r;
-    try {
-      r.t = std::stod(f[0]);
-      for (int a = 0; a < 4; ++a) r.value[a] = std::stod(f[2 + a]);
-    } catch (const std::exception&) {
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": a column is not a number");
+    static const char* kCols[6] = {"time_s", "mode", "boom", "stick", "bucket", "swing"};
+    for (int c : {0, 2, 3, 4, 5}) {
+      const std::optional<double> x = ParseFinite(f[c]);
+      if (!x)
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": column " + kCols[c] +
+                                 ": '" + f[c] + "' is not a finite number");
+      (c == 0 ? r.t : r.value[c - 2]) = *x;
     }
     if (f[1] == "manual")
       r.mode = core::CommandMode::kNormalized;
@@ -72,14 +86,23 @@ int Sim(const std::vector<std::string>& argv) {
       .Opt("out", "telemetry.csv", "telemetry CSV")
       .Opt("machine", core::AssetPath("machines/training.yaml"), "machine parameters")
       .Opt("duration", "", "seconds to run (default: last schedule row + 1 s)")
-      .Opt("initial", "0.135 0.14 0.11 0", "initial boom/stick/bucket strokes [m] and yaw [rad]", 4);
+      .Opt("initial", "0.135 0.14 0.11 0", "initial boom/stick/bucket strokes [m] and yaw [rad]",
+           4);
   if (!args.Parse(argv)) return 0;
   if (args.Get("commands").empty()) throw std::invalid_argument("--commands FILE.csv is required");
   const auto rows = ReadSchedule(args.Get("commands"));
   sim::InstallMujocoHandlers();
   sim::SimMachine m(sim::SimWorld::Default(), hydraulics::LoadMachineParams(args.Get("machine")));
-  auto init = args.GetAll("initial");
-  m.Reset({std::stod(init[0]), std::stod(init[1]), std::stod(init[2])}, std::stod(init[3]));
+  core::AxisArray init{};
+  const auto init_text = args.GetAll("initial");
+  for (int a = 0; a < 4; ++a) {
+    const std::optional<double> x = ParseFinite(init_text.at(a));
+    if (!x)
+      throw std::invalid_argument("--initial: expected a finite number, got '" + init_text[a] +
+                                  "'");
+    init[a] = *x;
+  }
+  m.Reset({init[0], init[1], init[2]}, init[3]);
   const double duration = args.Has("duration") ? args.GetDouble("duration") : rows.back().t + 1.0;
   std::ostringstream out;
   out << "schema_version,control_seq,control_stamp_ms,command_rx_seq,command_action_boom,"
@@ -128,9 +151,11 @@ int Sim(const std::vector<std::string>& argv) {
   core::WriteFileAtomic(args.Get("out"), out.str());
   std::printf("replayed %zu schedule rows over %.2f s (%d control periods) -> %s\n", rows.size(),
               cycles * m.control_period_s(), cycles, args.Get("out").c_str());
-  std::printf("final strokes [mm]: boom %.2f stick %.2f bucket %.2f, yaw %.2f deg, tip (%.3f, %.3f, %.3f) m\n",
-              1e3 * s.cyl_pos_m[0], 1e3 * s.cyl_pos_m[1], 1e3 * s.cyl_pos_m[2],
-              core::RadToDeg(s.swing_rad), s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z());
+  std::printf(
+      "final strokes [mm]: boom %.2f stick %.2f bucket %.2f, yaw %.2f deg, tip (%.3f, %.3f, %.3f) "
+      "m\n",
+      1e3 * s.cyl_pos_m[0], 1e3 * s.cyl_pos_m[1], 1e3 * s.cyl_pos_m[2], core::RadToDeg(s.swing_rad),
+      s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z());
   return 0;
 }
 

@@ -25,7 +25,7 @@ env:
     progress: 5.0
     distance: 0.3
     distance_norm_m: 1.13
-    path: 0.5
+    path: 0.05          # paper: 0.5; see envs/tracker_env.h (RewardConfig::path)
     path_tube_m: 0.04
     pitch: 0.2
     action_change: 0.05
@@ -47,3 +47,5 @@ env:
     endpoint_tol_m: 0.25
     precise_probability: 0.3
     precise_tol_m: 0.02
+    precise_min_distance_m: 0.05
+    precise_max_distance_m: 0.25

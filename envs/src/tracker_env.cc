@@ -95,7 +95,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     core::JointArray q;
     for (int a = 0; a < 3; ++a) {
       const double lo = lk.JointMin(core::Axis(a)), hi = lk.JointMax(core::Axis(a)),
-                   m = 0.03 * (hi - lo);
+                   m = t.joint_margin_fraction * (hi - lo);
       q[a] = Uniform(rng, lo + m, hi - m);
     }
     const double lim = lk.StrokeMax(kSwing) - 0.05;
@@ -113,6 +113,9 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   const double target_pitch =
       core::DegToRad(transport ? t.transport_pitch_deg : t.approach_pitch_deg);
   spec.task.target_pitch_rad = core::WrapAngle(target_pitch);
+  const bool precise = Uniform(rng, 0, 1) < t.precise_probability;
+  const double dmin = precise ? t.precise_min_distance_m : t.min_distance_m;
+  const double dmax = precise ? t.precise_max_distance_m : t.max_distance_m;
   for (int attempt = 0; attempt < 10000; ++attempt) {
     core::JointArray q0 = random_q(0.0, core::DegToRad(105));
     const Eigen::Vector3d start = kin.Tip(q0);
@@ -130,7 +133,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     const Eigen::Vector3d goal = kin.Tip(q1);
     if (!tip_ok(goal)) continue;
     const double dist = (goal - start).norm();
-    if (dist < t.min_distance_m || dist > t.max_distance_m) continue;
+    if (dist < dmin || dist > dmax) continue;
     planning::WaypointConfig wc;
     planning::WaypointSet ws = transport ? planning::TransportWaypoints(start, goal, axis_xy, wc)
                                          : planning::ApproachWaypoints(start, goal, axis_xy, wc);
@@ -139,8 +142,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     if (spec.task.points.empty() || (spec.task.points.front() - start).norm() > 1e-9)
       spec.task.points.insert(spec.task.points.begin(), start);
     spec.task.intermediate_tol_m = t.intermediate_tol_m;
-    spec.task.endpoint_tol_m =
-        Uniform(rng, 0, 1) < t.precise_probability ? t.precise_tol_m : t.endpoint_tol_m;
+    spec.task.endpoint_tol_m = precise ? t.precise_tol_m : t.endpoint_tol_m;
     spec.payload_kg = transport ? Uniform(rng, t.payload_min_kg, t.payload_max_kg) : 0.0;
     return spec;
   }

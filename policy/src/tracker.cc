@@ -21,6 +21,7 @@ double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eige
 void TrackerProgress::Reset(const TrackerTask& task, const Eigen::Vector3d& tip) {
   target_ = std::min<int>(1, int(task.points.size()) - 1);
   done_ = false;
+  anchor_ = task.points.empty() ? tip : task.points[0];
   Update(task, tip);
 }
 
@@ -31,13 +32,15 @@ int TrackerProgress::Update(const TrackerTask& task, const Eigen::Vector3d& tip)
     const double tol = target_ == last ? task.endpoint_tol_m : task.intermediate_tol_m;
     if ((task.points[target_] - tip).norm() > tol) break;
     ++arrivals;
-    if (target_ == last)
+    if (target_ == last) {
       done_ = true;
-    else
+    } else {
       ++target_;
+      anchor_ = tip;
+    }
   }
   d_target_ = (task.points[target_] - tip).norm();
-  d_path_ = DistanceToPolyline(task.points, tip);
+  d_path_ = DistanceToPolyline({anchor_, task.points[target_]}, tip);
   return arrivals;
 }
 

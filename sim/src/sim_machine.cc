@@ -39,7 +39,7 @@ SimMachine::SimMachine(std::shared_ptr<const SimWorld> world, const mjModel* mod
       linkage_(params_.linkage),
       config_(config),
       kin_(core::Kinematics::Default()),
-      jac_(3 * model->nv) {
+      jac_(6 * model->nv) {
   substeps_ = std::max(1, int(std::lround(config_.control_period_s / config_.timestep_s)));
   if (std::abs(substeps_ * config_.timestep_s - config_.control_period_s) > 1e-9)
     throw std::invalid_argument("sim: control_period_s must be a multiple of timestep_s");
@@ -146,9 +146,8 @@ void SimMachine::ComputeLoads() {
   for (int b = index_.machine_body_begin; b < index_.machine_body_end; ++b) {
     const mjtNum* f = data_->xfrc_applied + 6 * b;
     if (f[0] == 0 && f[1] == 0 && f[2] == 0 && f[3] == 0 && f[4] == 0 && f[5] == 0) continue;
-    mj_jacBodyCom(model_, data_.get(), jac_.data(), nullptr, b);
-    std::vector<double> jr(3 * model_->nv);
-    mj_jacBodyCom(model_, data_.get(), nullptr, jr.data(), b);
+    double* jr = jac_.data() + 3 * model_->nv;
+    mj_jacBodyCom(model_, data_.get(), jac_.data(), jr, b);
     for (std::size_t a = 0; a < kNumAxes; ++a) {
       const int dof = index_.dof[a];
       double t = 0;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "autodig/core/files.h"
 #include "autodig/planning/dls.h"
@@ -122,7 +123,8 @@ TEST(TrackerEnvTest, ObservationIs38FiniteNumbersAndTaskIsSane) {
 }
 
 // The sampled tasks are feasible on this machine: a damped-least-squares tracker following the
-// waypoints completes nearly all of them within the episode time.
+// waypoints completes nearly all of them within the episode time. Also prints the return that
+// tracker would collect under Eq. (2), beside that of standing still.
 TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
   TrackerEnvConfig cfg;
   cfg.tasks.precise_probability = 0;
@@ -131,9 +133,10 @@ TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
   planning::DlsController dls(core::Kinematics::Default(), env.machine().linkage(),
                               planning::AxisLimitsFromParams(params),
                               planning::BoundsFromLinkage(env.machine().linkage(), {}));
+  const bool trace = std::getenv("AUTODIG_TRACE") != nullptr;
   std::mt19937_64 rng(11);
   int ok = 0, n = 60;
-  double steps = 0;
+  double steps = 0, ret = 0, dev = 0, still = 0;
   for (int ep = 0; ep < n; ++ep) {
     EpisodeSpec spec = env.SampleEpisode(rng);
     spec.randomize = false;
@@ -144,15 +147,40 @@ TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
     policy::TrackerProgress prog;
     prog.Reset(spec.task, s.tip_pos_m);
     for (int c = 0; c < env.max_steps() && !prog.done(); ++c) {
-      m.Write(dls.Step(s, spec.task.points[prog.target_index()], spec.task.target_pitch_rad));
+      const int target = prog.target_index();
+      m.Write(dls.Step(s, spec.task.points[target], spec.task.target_pitch_rad));
       m.Cycle();
       m.Read(&s);
-      prog.Update(spec.task, s.tip_pos_m);
+      const double rho0 = prog.progress(spec.task);
+      const int arrivals = prog.Update(spec.task, s.tip_pos_m);
+      ret += TrackerEnv::ComputeReward(cfg.reward, spec.task, arrivals, prog.done(),
+                                       prog.progress(spec.task) - rho0, prog.target_distance(),
+                                       prog.path_distance(), s.bucket_pitch_rad, kZero, kZero,
+                                       kDz, kDz, false, 1.0, 0.0)
+                 .total();
+      dev += prog.path_distance();
       steps += 1;
+      if (trace && ep < 3 && c % 10 == 0)
+        std::printf("ep %d t %4.1f target %d tip (%.3f %.3f %.3f) goal (%.3f %.3f %.3f) dpath %.3f "
+                    "dgoal %.3f cmd (%.4f %.4f %.4f %.3f)\n",
+                    ep, 0.05 * c, target, s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z(),
+                    spec.task.points[target].x(), spec.task.points[target].y(),
+                    spec.task.points[target].z(), prog.path_distance(), prog.target_distance(),
+                    m.controller().command[0], m.controller().command[1],
+                    m.controller().command[2], m.controller().command[3]);
     }
     ok += prog.done();
+    policy::TrackerProgress p0;
+    p0.Reset(spec.task, spec.task.points[0]);
+    still += env.max_steps() *
+             TrackerEnv::ComputeReward(cfg.reward, spec.task, 0, false, 0, p0.target_distance(), 0,
+                                       spec.task.target_pitch_rad, kZero, kZero, kDz, kDz, false,
+                                       1.0, 0.0)
+                 .total();
   }
-  std::printf("DLS completed %d/%d sampled tasks, %.1f steps per episode\n", ok, n, steps / n);
+  std::printf("DLS completed %d/%d sampled tasks, %.1f steps per episode, return %.1f (standing "
+              "still, at the target pitch: %.1f), mean path distance %.3f m\n",
+              ok, n, steps / n, ret / n, still / n, dev / steps);
   EXPECT_GE(ok, int(0.9 * n));
 }
 

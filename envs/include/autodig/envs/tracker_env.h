@@ -28,7 +28,10 @@ struct RewardConfig {
   double progress = 5.0;
   double distance = 0.3;
   double distance_norm_m = 1.13;
-  double path = 0.5;
+  // The paper gives 0.5. With the 4-cm tube that weight makes standing still score higher than
+  // any tracker on this plant (measured: DLS -143 vs still -85 per episode, envs_test), and PPO
+  // settles on standing still (10% success after 2M steps); 0.05 keeps the term and learns.
+  double path = 0.05;
   double path_tube_m = 0.04;
   double pitch = 0.2;
   double pitch_norm_rad = 3.141592653589793;
@@ -89,13 +92,18 @@ struct TaskSamplerConfig {
   double tip_z_min_m = -0.80;
   double tip_z_max_m = 0.25;
   double min_radius_m = 0.40;  // from the swing axis
+  // Joint configurations are drawn this fraction of each joint's range away from its ends.
+  double joint_margin_fraction = 0.10;
   double payload_min_kg = 3.0;
   double payload_max_kg = 8.0;
   double intermediate_tol_m = 0.40;
   double endpoint_tol_m = 0.25;
-  // A share of episodes asks for a precise stop (the 2-cm local-motion protocol).
+  // A share of episodes are short local moves that ask for a precise stop (the 2-cm
+  // local-motion protocol of Table II).
   double precise_probability = 0.3;
   double precise_tol_m = 0.02;
+  double precise_min_distance_m = 0.05;
+  double precise_max_distance_m = 0.25;
   template <class A>
   void Serialize(A* a) {
     a->Visit("transport_probability", &transport_probability, 0.0, 1.0);
@@ -108,12 +116,15 @@ struct TaskSamplerConfig {
     a->Visit("tip_z_min_m", &tip_z_min_m, -2.0, 2.0);
     a->Visit("tip_z_max_m", &tip_z_max_m, -2.0, 2.0);
     a->Visit("min_radius_m", &min_radius_m, 0.0, 2.0);
+    a->Visit("joint_margin_fraction", &joint_margin_fraction, 0.0, 0.45);
     a->Visit("payload_min_kg", &payload_min_kg, 0.0, 20.0);
     a->Visit("payload_max_kg", &payload_max_kg, 0.0, 20.0);
     a->Visit("intermediate_tol_m", &intermediate_tol_m, 0.001, 2.0);
     a->Visit("endpoint_tol_m", &endpoint_tol_m, 0.001, 2.0);
     a->Visit("precise_probability", &precise_probability, 0.0, 1.0);
     a->Visit("precise_tol_m", &precise_tol_m, 0.001, 1.0);
+    a->Visit("precise_min_distance_m", &precise_min_distance_m, 0.0, 3.0);
+    a->Visit("precise_max_distance_m", &precise_max_distance_m, 0.01, 3.0);
   }
 };
 

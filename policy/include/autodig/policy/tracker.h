@@ -30,6 +30,12 @@ struct TrackerTask {
 };
 
 // Progress along a task: the waypoint being tracked, arrivals, distance to the reference path.
+//
+// The reference path is the tube toward the tracked waypoint: the straight segment from where
+// the tip was when that waypoint became the target (the start for the first one) to the
+// waypoint. The paper leaves "reference path" undefined; measured against the whole polyline,
+// a tracker that arrives at the 40-cm intermediate tolerance is up to 40 cm off the next leg at
+// once and the 4-cm tube (Eq. 2) then rewards standing still over any real tracking.
 class TrackerProgress {
  public:
   void Reset(const TrackerTask& task, const Eigen::Vector3d& tip);
@@ -40,12 +46,13 @@ class TrackerProgress {
   bool done() const { return done_; }           // final waypoint reached
   // Normalized waypoint-index progress rho in [0, 1] (updated on arrival).
   double progress(const TrackerTask& task) const;
-  double path_distance() const { return d_path_; }  // tip to the reference polyline [m]
+  double path_distance() const { return d_path_; }  // tip to the active tube's axis [m]
   double target_distance() const { return d_target_; }
 
  private:
   int target_ = 1;
   bool done_ = false;
+  Eigen::Vector3d anchor_ = Eigen::Vector3d::Zero();  // tip when the target became active
   double d_path_ = 0.0, d_target_ = 0.0;
 };
 

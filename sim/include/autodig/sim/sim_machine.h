@@ -129,7 +129,7 @@ class SimMachine : public core::Machine {
   Eigen::Vector3d prev_tip_ = Eigen::Vector3d::Zero();
   SimTruth truth_{};
   PhysicsHook hook_;
-  std::vector<double> jac_;  // 3 x nv scratch for load mapping
+  std::vector<double> jac_;  // translational and rotational 3 x nv Jacobians (load mapping)
 };
 
 }  // namespace autodig::sim

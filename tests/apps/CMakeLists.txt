@@ -1,0 +1,10 @@
+# End-to-end tests of the `autodig` binary: each test runs it as a separate process in a
+# temporary folder. AUTODIG_CLI is the binary under test; building a test builds it first.
+autodig_add_test(apps_cli_test SOURCES cli_test.cc DEPS autodig::hydraulics)
+target_compile_definitions(apps_cli_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
+add_dependencies(apps_cli_test autodig)
+
+# Training, resume and evaluation: tiny runs (about 8 s in all on 2 cores).
+autodig_add_test(apps_train_eval_test SOURCES train_eval_test.cc DEPS autodig::core)
+target_compile_definitions(apps_train_eval_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
+add_dependencies(apps_train_eval_test autodig)

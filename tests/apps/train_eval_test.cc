@@ -1,0 +1,140 @@
+// End-to-end test of the RL Tracker's command-line life cycle (apps/cmd_train.cc,
+// apps/cmd_eval_tracker.cc): a tiny `autodig train tracker` run, `--resume` continuing it from
+// its checkpoint, `eval tracker` and `eval motion` (Table II) on the result, and truncated or
+// missing checkpoints refused with the file named. One test, because each step needs the last.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "autodig/core/files.h"
+#include "cli_harness.h"
+
+namespace autodig::apps::testing {
+namespace {
+
+// The shipped training config with a small rollout (8 envs x 256 steps = 2048 samples,
+// minibatch 512 <= the rollout) and the shipped environment section unchanged.
+std::string TinyConfig() {
+  const std::string shipped = core::ReadFile(core::AssetPath("training/tracker.yaml"));
+  const std::size_t env = shipped.find("\nenv:");
+  if (env == std::string::npos) throw std::runtime_error("tracker.yaml has no env section");
+  return "threads: 2\n"
+         "ppo:\n"
+         "  num_envs: 8\n"
+         "  total_steps: 20480\n"
+         "  buffer_size: 2048\n"
+         "  minibatch_size: 512\n"
+         "  epochs: 3\n"
+         "  horizon: 128\n" +
+         shipped.substr(env + 1);
+}
+
+std::vector<double> Column(const Csv& csv, const std::string& name) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) v.push_back(csv.Num(i, name));
+  return v;
+}
+
+TEST(CliTrainEvalTest, TrainResumeEvaluate) {
+  TempDir dir;
+  WriteText(dir / "tiny.yaml", TinyConfig());
+
+  // --- train
+  double t0 = NowSecondsForTest();
+  RunResult r = RunCli("train tracker --config tiny.yaml --steps 20480 --envs 8 --out run", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  std::printf("train 20480 steps: %.1f s\n", NowSecondsForTest() - t0);
+  for (const char* f : {"policy.bin", "checkpoint.bin", "progress.csv", "learning_curve.png",
+                        "tracker_config.yaml"}) {
+    ASSERT_TRUE(fs::exists(dir.path() / "run" / f)) << f << "\n" << r.all();
+    EXPECT_GT(fs::file_size(dir.path() / "run" / f), 0u) << f;
+  }
+  // PNG signature.
+  EXPECT_EQ(Slurp(dir / "run/learning_curve.png").substr(1, 3), "PNG");
+  const Csv first = ParseCsv(Slurp(dir / "run/progress.csv"));
+  const std::vector<double> steps1 = Column(first, "steps");
+  ASSERT_FALSE(steps1.empty());
+  EXPECT_GE(steps1.back(), 20480.0);
+  EXPECT_LT(steps1.back(), 20480.0 + 2048.0);
+  // The effective config is the one given (minibatch 512), with the command-line overrides.
+  const std::string saved = Slurp(dir / "run/tracker_config.yaml");
+  EXPECT_NE(saved.find("minibatch_size: 512"), std::string::npos) << saved;
+
+  // --- resume: the step count continues from the checkpoint, the log keeps its rows.
+  t0 = NowSecondsForTest();
+  r = RunCli("train tracker --resume run --steps 40960", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  std::printf("resume to 40960 steps: %.1f s\n", NowSecondsForTest() - t0);
+  EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.all();
+  const Csv second = ParseCsv(Slurp(dir / "run/progress.csv"));
+  const std::vector<double> steps2 = Column(second, "steps");
+  ASSERT_GT(steps2.size(), steps1.size());
+  for (std::size_t i = 0; i < steps1.size(); ++i) EXPECT_EQ(steps2[i], steps1[i]) << "row " << i;
+  for (std::size_t i = 1; i < steps2.size(); ++i)
+    EXPECT_GT(steps2[i], steps2[i - 1]) << "row " << i;
+  EXPECT_GT(steps2[steps1.size()], steps1.back());
+  EXPECT_LE(steps2[steps1.size()], steps1.back() + 2048.0);  // one rollout later, not from 0
+  EXPECT_GE(steps2.back(), 40960.0);
+
+  // --- eval tracker
+  t0 = NowSecondsForTest();
+  r = RunCli("eval tracker --policy run/policy.bin --episodes 4 --json tracker.json", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  std::printf("eval tracker, 4 episodes: %.1f s\n", NowSecondsForTest() - t0);
+  JsonValue j;
+  ASSERT_NO_THROW(j = ParseJson(Slurp(dir / "tracker.json")));
+  for (const char* key : {"success_rate", "episodes", "time_mean_s", "terminal_error_mean_m"})
+    EXPECT_TRUE(j.Has(key)) << key;
+  EXPECT_EQ(j["episodes"].num, 4.0);
+  EXPECT_GE(j["success_rate"].num, 0.0);
+  EXPECT_LE(j["success_rate"].num, 1.0);
+  EXPECT_EQ(j["terminal_error_mean_m"].type, JsonValue::kNumber);
+  EXPECT_GE(j["terminal_error_mean_m"].num, 0.0);
+  // time_mean_s is over successful episodes: null when a tiny run completes none.
+  EXPECT_TRUE(j["time_mean_s"].type == JsonValue::kNumber ||
+              (j["time_mean_s"].type == JsonValue::kNull && j["success_rate"].num == 0.0));
+
+  // --- eval motion (Table II): the DLS baseline reaches 2 cm on all five trials.
+  t0 = NowSecondsForTest();
+  r = RunCli("eval motion --policy run/policy.bin --json motion.json", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  std::printf("eval motion: %.1f s\n", NowSecondsForTest() - t0);
+  ASSERT_NO_THROW(j = ParseJson(Slurp(dir / "motion.json")));
+  for (const char* who : {"rl", "dls"}) {
+    ASSERT_TRUE(j.Has(who)) << who;
+    for (const char* key : {"successes", "trials", "time_mean_s", "time_sd_s", "terminal_error_cm",
+                            "pitch_change_deg"})
+      EXPECT_TRUE(j[who].Has(key)) << who << "." << key;
+    EXPECT_EQ(j[who]["trials"].num, 5.0) << who;
+  }
+  EXPECT_EQ(j["dls"]["successes"].num, 5.0);
+  EXPECT_LE(j["dls"]["terminal_error_cm"].num, 2.0);
+  EXPECT_GT(j["dls"]["time_mean_s"].num, 0.0);
+  EXPECT_LT(j["dls"]["time_mean_s"].num, 30.0);
+  std::printf("DLS: %.2f +- %.2f s, %.2f cm, pitch change %.2f deg; RL (tiny run): %g/5\n",
+              j["dls"]["time_mean_s"].num, j["dls"]["time_sd_s"].num,
+              j["dls"]["terminal_error_cm"].num, j["dls"]["pitch_change_deg"].num,
+              j["rl"]["successes"].num);
+
+  // --- a truncated checkpoint is refused, naming the file.
+  const std::string bytes = Slurp(dir / "run/policy.bin");
+  WriteText(dir / "truncated_policy.bin", bytes.substr(0, bytes.size() / 2));
+  r = RunCli("eval tracker --policy truncated_policy.bin --episodes 1", dir);
+  EXPECT_EQ(r.rc, 1) << r.all();
+  EXPECT_NE(r.err.find("truncated_policy.bin"), std::string::npos) << r.all();
+  // One flipped byte in the middle (a checksum or a layout check must catch it).
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] = char(flipped[flipped.size() / 2] ^ 0x5a);
+  WriteText(dir / "flipped_policy.bin", flipped);
+  r = RunCli("eval tracker --policy flipped_policy.bin --episodes 1", dir);
+  EXPECT_EQ(r.rc, 1) << r.all();
+  EXPECT_NE(r.err.find("flipped_policy.bin"), std::string::npos) << r.all();
+  // Resuming a folder that is not a run says so.
+  fs::create_directories(dir.path() / "empty");
+  r = RunCli("train tracker --resume empty --steps 100", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("empty/tracker_config.yaml"), std::string::npos) << r.all();
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing
