@@ -6,5 +6,6 @@ autodig_add_library(perception
     src/body_filter.cc
     src/target_selector.cc
     src/sequence.cc
+    src/machine_bodies.cc
   DEPS autodig::core Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_imgproc)

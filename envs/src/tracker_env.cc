@@ -113,14 +113,20 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   const double target_pitch =
       core::DegToRad(transport ? t.transport_pitch_deg : t.approach_pitch_deg);
   spec.task.target_pitch_rad = core::WrapAngle(target_pitch);
-  const bool precise = Uniform(rng, 0, 1) < t.precise_probability;
-  const double dmin = precise ? t.precise_min_distance_m : t.min_distance_m;
-  const double dmax = precise ? t.precise_max_distance_m : t.max_distance_m;
+  const double kind = Uniform(rng, 0, 1);
+  const bool precise = kind < t.precise_probability;
+  const bool long_move = !precise && kind < t.precise_probability + t.long_probability;
+  const double dmin = precise ? t.precise_min_distance_m
+                              : (long_move ? t.long_min_distance_m : t.min_distance_m);
+  const double dmax = precise ? t.precise_max_distance_m
+                              : (long_move ? t.long_max_distance_m : t.max_distance_m);
+  const double yaw_span =
+      core::DegToRad(long_move ? t.long_max_yaw_change_deg : t.max_yaw_change_deg);
   for (int attempt = 0; attempt < 10000; ++attempt) {
     core::JointArray q0 = random_q(0.0, core::DegToRad(105));
     const Eigen::Vector3d start = kin.Tip(q0);
     if (!tip_ok(start)) continue;
-    core::JointArray q1 = random_q(q0[kSwing], core::DegToRad(t.max_yaw_change_deg));
+    core::JointArray q1 = random_q(q0[kSwing], yaw_span);
     // Orient the goal near the task's pitch: pitch falls one for one with the bucket angle.
     const double goal_pitch =
         target_pitch + core::DegToRad(Uniform(rng, -t.goal_pitch_spread_deg, t.goal_pitch_spread_deg));

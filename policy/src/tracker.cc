@@ -5,16 +5,20 @@
 
 namespace autodig::policy {
 
+double DistanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
 double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p) {
   if (points.empty()) return 0.0;
   if (points.size() == 1) return (p - points[0]).norm();
   double best = 1e300;
-  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
-    const Eigen::Vector3d a = points[i], ab = points[i + 1] - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).norm());
-  }
+  for (std::size_t i = 0; i + 1 < points.size(); ++i)
+    best = std::min(best, DistanceToSegment(points[i], points[i + 1], p));
   return best;
 }
 
@@ -40,7 +44,7 @@ int TrackerProgress::Update(const TrackerTask& task, const Eigen::Vector3d& tip)
     }
   }
   d_target_ = (task.points[target_] - tip).norm();
-  d_path_ = DistanceToPolyline({anchor_, task.points[target_]}, tip);
+  d_path_ = DistanceToSegment(anchor_, task.points[target_], tip);
   return arrivals;
 }
 

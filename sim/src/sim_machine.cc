@@ -182,14 +182,10 @@ void SimMachine::PhysicsStep(const core::Command* fresh_command) {
     mjtNum local[3] = {kPayloadPoint[0], kPayloadPoint[1], kPayloadPoint[2]}, point[3];
     mju_mulMatVec(point, d->xmat + 9 * b, local, 3, 3);
     mju_addTo3(point, d->xpos + 3 * b);
-    mjtNum force[3] = {0, 0, -config_.payload_kg * 9.81}, torque[3] = {0, 0, 0};
-    mj_applyFT(model_, d, force, torque, point, b, d->qfrc_applied);
-    // mj_applyFT accumulates into qfrc_applied; keep it as a body wrench instead so that the
-    // load mapping sees it: undo and store in xfrc_applied.
-    mju_zero(d->qfrc_applied, model_->nv);
-    mjtNum r[3];
+    // A wrench at the body's centre of mass (xfrc_applied), so that the load mapping sees it.
+    mjtNum force[3] = {0, 0, -config_.payload_kg * 9.81};
+    mjtNum r[3], tq[3];
     mju_sub3(r, point, d->xipos + 3 * b);
-    mjtNum tq[3];
     mju_cross(tq, r, force);
     mju_addTo3(d->xfrc_applied + 6 * b, force);
     mju_addTo3(d->xfrc_applied + 6 * b + 3, tq);

@@ -104,6 +104,12 @@ struct TaskSamplerConfig {
   double precise_tol_m = 0.02;
   double precise_min_distance_m = 0.05;
   double precise_max_distance_m = 0.25;
+  // A share of episodes are long swings across the workspace, like the mission's approach from
+  // the truck to the pile and loaded transport back (P01-P10).
+  double long_probability = 0.35;
+  double long_min_distance_m = 0.9;
+  double long_max_distance_m = 2.3;
+  double long_max_yaw_change_deg = 170.0;
   template <class A>
   void Serialize(A* a) {
     a->Visit("transport_probability", &transport_probability, 0.0, 1.0);
@@ -125,6 +131,10 @@ struct TaskSamplerConfig {
     a->Visit("precise_tol_m", &precise_tol_m, 0.001, 1.0);
     a->Visit("precise_min_distance_m", &precise_min_distance_m, 0.0, 3.0);
     a->Visit("precise_max_distance_m", &precise_max_distance_m, 0.01, 3.0);
+    a->Visit("long_probability", &long_probability, 0.0, 1.0);
+    a->Visit("long_min_distance_m", &long_min_distance_m, 0.0, 5.0);
+    a->Visit("long_max_distance_m", &long_max_distance_m, 0.01, 5.0);
+    a->Visit("long_max_yaw_change_deg", &long_max_yaw_change_deg, 0.0, 220.0);
   }
 };
 

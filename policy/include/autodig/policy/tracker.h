@@ -56,6 +56,8 @@ class TrackerProgress {
   double d_path_ = 0.0, d_target_ = 0.0;
 };
 
+// Distance from p to the segment a-b [m]. Does not allocate.
+double DistanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p);
 // Distance from p to the polyline through points [m].
 double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p);
 

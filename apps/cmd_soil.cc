@@ -1,0 +1,305 @@
+// autodig soil demo | bench soil: the soil pile coupled to the simulated machine.
+//  - soil demo: on a freshly reset level pile, the scripted reference dig and the paper's Fixed
+//    Dig (each on its own reset pile, same pre-dig pose, same carry and Fixed Dump), weighed on
+//    the truck's scale; mass balance; before/after height PNGs.
+//  - bench soil: cost of the soil update per physics step while digging, beside mj_step's cost
+//    on the same model and states, in the same run.
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "autodig/core/files.h"
+#include "autodig/hydraulics/machine_params.h"
+#include "autodig/mission/dig_cycle.h"
+#include "autodig/planning/config.h"
+#include "autodig/sim/soil_world.h"
+#include "autodig/soil/heightmap_image.h"
+#include "cli.h"
+#include "json.h"
+
+namespace autodig::apps {
+namespace {
+
+soil::SoilParams LoadSoil(const Args& args) {
+  soil::SoilParams p = soil::LoadSoilParams(args.Get("soil"));
+  if (args.Has("level-height")) {
+    p.reset.level_height = args.GetDouble("level-height");
+    soil::ValidateSoilParams(p, "--level-height");
+  }
+  return p;
+}
+
+struct Setup {
+  hydraulics::MachineParams machine;
+  soil::SoilParams soil;
+  hydraulics::Linkage linkage;
+  planning::PlannerConfig planner;
+  planning::IkSolver ik;
+  mission::DigCycleConfig cycle;
+  Eigen::Vector2d target;
+
+  Setup(const Args& args)
+      : machine(hydraulics::LoadMachineParams(args.Get("machine"))),
+        soil(LoadSoil(args)),
+        linkage(machine.linkage),
+        planner(planning::DefaultPlannerConfig()),
+        ik(core::Kinematics::Default(), planning::BoundsFromLinkage(linkage, planner.ik),
+           planner.ik) {
+    const auto t = args.GetAll("target");
+    target = {std::stod(t[0]), std::stod(t[1])};
+    // Dump pose: the bucket pivot a little beyond the bed centre (the load pours over the teeth,
+    // on the machine side of the pivot), low enough that the curl holds the carrying pitch.
+    const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
+    const Eigen::Vector2d c(soil.truck.center_x, soil.truck.center_y);
+    const Eigen::Vector2d u = (c - axis).normalized();
+    const Eigen::Vector2d p = c + args.GetDouble("dump-offset") * u;
+    cycle.carry.dump_pivot_xyz = {p.x(), p.y(), soil.truck.rim_z + args.GetDouble("dump-height")};
+  }
+};
+
+struct DigOutcome {
+  mission::DigCycleResult cycle;
+  double fill_after_dig = 0, fill_before_dump = 0, fill_after_dump = 0;
+  double truck = 0, scale = 0, mass_balance_error = 0, surface_drop = 0;
+  std::vector<float> before, after;
+  double wall_s = 0;
+};
+
+DigOutcome RunOne(Setup& s, sim::SoilSim& sim, mission::DigMethod method, std::uint64_t seed) {
+  DigOutcome o;
+  sim.ResetLevel(seed);
+  sim.soil().HeightImage(&o.before);
+  const double z_surface = sim.soil().HeightAt(s.target.x(), s.target.y());
+  const mission::PreDigPose pre =
+      mission::PlanPreDigPose({s.target.x(), s.target.y(), z_surface}, s.ik);
+  if (!pre.ok) throw std::runtime_error("pre-dig pose rejected: " + pre.reason);
+  sim.machine().ResetJoints(pre.q);
+  const double t0 = NowSeconds();
+  o.cycle = mission::RunDigCycle(&sim.machine(), method, s.cycle, s.machine, s.ik, s.target,
+                                 z_surface, [&](const std::string& phase, bool begin) {
+                                   const double fill = sim.soil().FillMass();
+                                   if (phase == "dig" && !begin) o.fill_after_dig = fill;
+                                   if (phase == "dump")
+                                     (begin ? o.fill_before_dump : o.fill_after_dump) = fill;
+                                 });
+  o.wall_s = NowSeconds() - t0;
+  sim.soil().HeightImage(&o.after);
+  o.truck = sim.soil().TruckMass();
+  o.scale = sim.soil().ScaleReading();
+  o.mass_balance_error = sim.soil().MassBalanceError();
+  double drop = 0;
+  for (std::size_t i = 0; i < o.before.size(); ++i)
+    drop = std::max(drop, double(o.before[i] - o.after[i]));
+  o.surface_drop = drop;
+  return o;
+}
+
+void AddArgs(Args* args) {
+  args->Opt("machine", core::AssetPath("machines/training.yaml"), "machine parameters")
+      .Opt("soil", core::AssetPath("soil/truck_in_reach.yaml"),
+           "soil parameters (the truck moved within dumping reach, see the file)")
+      .Opt("target", "1.1 0.25", "catalog dig target X Y [m]", 2)
+      .Opt("dump-offset", "0.05", "bucket pivot beyond the truck centre, radially [m]")
+      .Opt("dump-height", "0.17", "bucket pivot above the truck rim [m]")
+      .Opt("seed", "1", "roughness seed of the reset pile")
+      .Opt("level-height", "",
+           "reset pile height above the pool floor [m] (empty: the soil file's)");
+}
+
+int Demo(const std::vector<std::string>& argv) {
+  Args args("soil demo",
+            "Resets a level pile (0.30 m, seeded roughness) and runs the scripted reference dig\n"
+            "and the paper's Fixed Dig, each on a fresh reset pile from the same pre-dig pose,\n"
+            "with the same carry and Fixed Dump; prints the payloads weighed on the truck's\n"
+            "scale and the mass-balance error, writes before/after height PNGs.");
+  AddArgs(&args);
+  args.Opt("json", "", "write the results as JSON").Opt("png", "", "folder for the height PNGs");
+  if (!args.Parse(argv)) return 0;
+  sim::InstallMujocoHandlers();
+  Setup s(args);
+  sim::SoilSim sim(sim::SimWorld::Default(), s.machine, s.soil);
+  const std::uint64_t seed = std::uint64_t(args.GetInt("seed"));
+  const mission::DigMethod methods[2] = {mission::DigMethod::kReferenceDig,
+                                         mission::DigMethod::kFixedDig};
+  DigOutcome out[2];
+  for (int k = 0; k < 2; ++k) {
+    out[k] = RunOne(s, sim, methods[k], seed);
+    const DigOutcome& o = out[k];
+    if (!o.cycle.ok)
+      throw std::runtime_error(std::string(mission::DigMethodName(methods[k])) + ": " +
+                               o.cycle.error);
+    std::printf(
+        "%-14s scale %6.2f kg | fill after dig %.3f kg, before dump %.3f kg, left %.3f kg | "
+        "truck %.3f kg | dig %.1f s, carry %.1f s, dump %.1f s | deepest cut %.3f m | "
+        "mass balance error %.2e | %.2f s wall\n",
+        mission::DigMethodName(methods[k]), o.scale, o.fill_after_dig, o.fill_before_dump,
+        o.fill_after_dump, o.truck, o.cycle.dig_s, o.cycle.carry_s, o.cycle.dump_s, o.surface_drop,
+        o.mass_balance_error, o.wall_s);
+    for (const auto& st : o.cycle.dig_stages)
+      std::printf("    stage %-6s %5.2f s%s\n", st.name.c_str(), st.duration_s,
+                  st.timed_out ? " (timed out)" : "");
+  }
+  const double mbe = std::max(out[0].mass_balance_error, out[1].mass_balance_error);
+  const long warnings = sim::MujocoWarningCount();
+  std::printf(
+      "reference dig %.2f kg vs Fixed Dig %.2f kg on the scale (heaped capacity %.2f kg); "
+      "mass balance error %.2e; MuJoCo warnings %ld\n",
+      out[0].scale, out[1].scale, sim.soil().HeapedCapacityMass(), mbe, warnings);
+
+  if (args.Has("png")) {
+    const std::string dir = args.Get("png");
+    std::filesystem::create_directories(dir);
+    const auto& t = sim.soil().terrain();
+    const double z0 = t.floor_z() + s.soil.reset.level_height;
+    for (int k = 0; k < 2; ++k) {
+      const std::string path = dir + "/soil_" + mission::DigMethodName(methods[k]) + ".png";
+      soil::WriteHeightPng(path, {out[k].before, out[k].after}, t.nx(), t.ny(), z0 - 0.15,
+                           z0 + 0.08);
+      std::printf("wrote %s (before | after)\n", path.c_str());
+    }
+  }
+  if (args.Has("json")) {
+    Json j;
+    j.Begin()
+        .Num("reference_dig_kg", out[0].scale)
+        .Num("fixed_dig_kg", out[1].scale)
+        .Num("mass_balance_error", mbe)
+        .Num("heaped_capacity_kg", sim.soil().HeapedCapacityMass())
+        .Int("seed", (long long)seed)
+        .Num("level_height_m", s.soil.reset.level_height)
+        .Vec("target_xy", {s.target.x(), s.target.y()})
+        .Vec("truck_center_xy", {s.soil.truck.center_x, s.soil.truck.center_y})
+        .Str("soil", args.Get("soil"))
+        .Int("mujoco_warnings", warnings);
+    for (int k = 0; k < 2; ++k) {
+      const DigOutcome& o = out[k];
+      j.BeginObject(mission::DigMethodName(methods[k]))
+          .Num("scale_kg", o.scale)
+          .Num("truck_kg", o.truck)
+          .Num("fill_after_dig_kg", o.fill_after_dig)
+          .Num("fill_before_dump_kg", o.fill_before_dump)
+          .Num("fill_after_dump_kg", o.fill_after_dump)
+          .Num("dig_s", o.cycle.dig_s)
+          .Num("carry_s", o.cycle.carry_s)
+          .Num("dump_s", o.cycle.dump_s)
+          .Num("deepest_cut_m", o.surface_drop)
+          .Num("mass_balance_error", o.mass_balance_error)
+          .Int("follower_timeouts", o.cycle.follower_timeouts);
+      j.BeginArray("stages");
+      for (const auto& st : o.cycle.dig_stages)
+        j.BeginObject()
+            .Str("name", st.name)
+            .Num("duration_s", st.duration_s)
+            .Bool("timed_out", st.timed_out)
+            .End();
+      j.EndArray().End();
+    }
+    j.End();
+    core::WriteFileAtomic(args.Get("json"), j.str());
+    std::printf("wrote %s\n", args.Get("json").c_str());
+  }
+  return warnings == 0 ? 0 : 1;
+}
+
+int BenchSoil(const std::vector<std::string>& argv) {
+  Args args("bench soil",
+            "Soil update per physics step while digging (soil::SoilModel::Step + the wrench + the\n"
+            "heightfield mirror) in microseconds, beside mj_step on the same model and states\n"
+            "(a copy of each control period's mjData stepped without the hook), and their ratio.\n"
+            "Both digs of `soil demo`, dig phase only, repeated.");
+  AddArgs(&args);
+  args.Opt("repeats", "3", "dig pairs to run");
+  if (!args.Parse(argv)) return 0;
+  sim::InstallMujocoHandlers();
+  Setup s(args);
+  sim::SoilSim sim(sim::SimWorld::Default(), s.machine, s.soil);
+  const mjModel* m = sim.model();
+  sim::DataPtr scratch(mj_makeData(m));
+  std::vector<float> soil_us;
+  soil_us.reserve(1 << 20);
+  std::vector<double> step_us;
+  step_us.reserve(1 << 18);
+  const int repeats = int(args.GetInt("repeats"));
+  const int sub = sim.machine().physics_steps_per_cycle();
+  long contact_steps = 0;
+  double contact_us = 0;
+  for (int r = 0; r < repeats; ++r) {
+    for (auto method : {mission::DigMethod::kReferenceDig, mission::DigMethod::kFixedDig}) {
+      sim.ResetLevel(std::uint64_t(args.GetInt("seed")) + r);
+      const double zs = sim.soil().HeightAt(s.target.x(), s.target.y());
+      const auto pre = mission::PlanPreDigPose({s.target.x(), s.target.y(), zs}, s.ik);
+      sim.machine().ResetJoints(pre.q);
+      core::MachineState st;
+      sim.machine().Read(&st);
+      const core::JointArray q0{st.joint_rad[0], st.joint_rad[1], st.joint_rad[2], st.swing_rad};
+      // The dig phase, driven here so that each control period can be mirrored into `scratch`.
+      std::unique_ptr<mission::SetpointRoutine> fixed;
+      std::unique_ptr<mission::WaypointFollower> follower;
+      if (method == mission::DigMethod::kFixedDig) {
+        fixed = std::make_unique<mission::SetpointRoutine>(
+            mission::MakeFixedDig(s.cycle.fixed_dig, s.linkage));
+        sim.machine().Activate(core::CommandMode::kNormalized);
+      } else {
+        const auto plan =
+            mission::PlanReferenceDig(s.cycle.reference_dig, s.ik, s.linkage, s.target, zs, q0);
+        if (!plan.ok) throw std::runtime_error("reference dig plan: " + plan.error);
+        follower = std::make_unique<mission::WaypointFollower>(
+            plan.waypoints, s.cycle.follower, planning::AxisLimitsFromParams(s.machine));
+        sim.machine().Activate(core::CommandMode::kVelocity);
+      }
+      sim.ResetTiming();
+      sim.RecordTimings(&soil_us);
+      for (int c = 0; c < 20000; ++c) {
+        sim.machine().Read(&st);
+        const core::Command cmd = fixed ? fixed->Step(st) : follower->Step(st);
+        if (fixed ? fixed->done() : follower->done()) break;
+        // mj_step alone on this period's state (same model, same applied forces).
+        mj_copyData(scratch.get(), m, sim.data());
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k = 0; k < sub; ++k) mj_step(m, scratch.get());
+        step_us.push_back(
+            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
+                .count() /
+            sub);
+        sim.machine().Write(cmd);
+        sim.machine().Cycle();
+      }
+      sim.RecordTimings(nullptr);
+      contact_steps += sim.timing().contact_steps;
+      contact_us += sim.timing().contact_total_us;
+    }
+  }
+  auto mean = [](const auto& v) {
+    double a = 0;
+    for (double x : v) a += x;
+    return v.empty() ? 0.0 : a / v.size();
+  };
+  auto p99 = [](auto v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return double(v[std::min(v.size() - 1, v.size() * 99 / 100)]);
+  };
+  const double soil_mean = mean(soil_us), step_mean = mean(step_us);
+  const double contact_mean = contact_steps ? contact_us / contact_steps : 0.0;
+  std::printf("physics steps while digging: %zu (%ld with the bucket in the soil)\n",
+              soil_us.size(), contact_steps);
+  std::printf(
+      "soil update per physics step: %7.2f us mean, %7.2f us p99, %7.2f us mean in the soil\n",
+      soil_mean, p99(soil_us), contact_mean);
+  std::printf("mj_step per physics step:     %7.2f us mean, %7.2f us p99\n", step_mean,
+              p99(step_us));
+  std::printf("soil / mj_step: %.3f (mean), %.3f (in the soil)\n", soil_mean / step_mean,
+              contact_mean / step_mean);
+  return 0;
+}
+
+Register reg_soil_demo("soil demo",
+                       "reference dig vs Fixed Dig on a reset pile, weighed on the scale", Demo);
+Register reg_bench_soil("bench soil", "soil update cost per physics step vs mj_step", BenchSoil);
+
+}  // namespace
+}  // namespace autodig::apps

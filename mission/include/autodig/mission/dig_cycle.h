@@ -1,0 +1,55 @@
+// One scoop on any core::Machine: dig (Fixed Dig or the scripted reference dig) from the
+// current pose, loaded carry to the truck, Fixed Dump. The caller puts the machine at the
+// pre-dig pose first (PlanPreDigPose) and weighs the truck afterwards.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "autodig/hydraulics/machine_params.h"
+#include "autodig/mission/fixed_dig.h"
+#include "autodig/mission/reference_dig.h"
+
+namespace autodig::mission {
+
+enum class DigMethod { kFixedDig, kReferenceDig };
+const char* DigMethodName(DigMethod m);
+
+struct DigCycleConfig {
+  FixedDigConfig fixed_dig;
+  ReferenceDigConfig reference_dig;
+  FollowerConfig follower;
+  CarryConfig carry;
+  FixedDumpConfig fixed_dump;
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("fixed_dig", &fixed_dig);
+    a->Visit("reference_dig", &reference_dig);
+    a->Visit("follower", &follower);
+    a->Visit("carry", &carry);
+    a->Visit("fixed_dump", &fixed_dump);
+  }
+};
+
+struct DigCycleResult {
+  bool ok = false;
+  std::string error;                          // first phase that failed and why
+  double dig_s = 0, carry_s = 0, dump_s = 0;  // machine-clock durations [s]
+  std::vector<StageReport> dig_stages;        // Fixed Dig only
+  int follower_timeouts = 0;                  // reference dig + carry waypoints given up
+};
+
+// Phases are "dig", "carry", "dump"; `on_phase(name, begin)` is called before (begin = true)
+// and after each (e.g. to record the bucket fill).
+using PhaseCallback = std::function<void(const std::string& phase, bool begin)>;
+
+// `target_xy` and `surface_z` place the reference dig (Fixed Dig ignores them: its set-points
+// are absolute).
+DigCycleResult RunDigCycle(core::Machine* machine, DigMethod method, const DigCycleConfig& config,
+                           const hydraulics::MachineParams& machine_params,
+                           const planning::IkSolver& ik, const Eigen::Vector2d& target_xy,
+                           double surface_z, const PhaseCallback& on_phase = {});
+
+}  // namespace autodig::mission
