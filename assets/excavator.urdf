@@ -103,14 +103,16 @@
       <mass value="0.57"/>
       <inertia ixx="0.00404" iyy="0.00297" izz="0.00487" ixy="0" ixz="0" iyz="0"/>
     </inertial>
-    <!-- Bucket shell: floor (tip to heel) and back (heel to pivot); the cavity is on +z. -->
+    <!-- Bucket shell, the soil model's profile (assets/soil/default.yaml): floor from the
+         tooth tip T (0.20, 0) to the heel B (0.12, 0.10), back from B to the pivot J (x, z in
+         the bucket_link frame); the cavity is on +z. -->
     <collision name="bucket_floor">
-      <origin xyz="0.15 0 0.06" rpy="0 -0.9 0"/>
-      <geometry><box size="0.16 0.25 0.01"/></geometry>
+      <origin xyz="0.16 0 0.05" rpy="0 0.896 0"/>
+      <geometry><box size="0.128 0.25 0.01"/></geometry>
     </collision>
     <collision name="bucket_back">
-      <origin xyz="0.05 0 0.07" rpy="0 0.95 0"/>
-      <geometry><box size="0.17 0.25 0.01"/></geometry>
+      <origin xyz="0.06 0 0.05" rpy="0 -0.695 0"/>
+      <geometry><box size="0.156 0.25 0.01"/></geometry>
     </collision>
   </link>
 

@@ -53,7 +53,8 @@ TEST(TrackerRewardTest, DistanceTermIsNormalizedBy113) {
 TEST(TrackerRewardTest, PathTermIsZeroInsideTheTubeAndLinearOutside) {
   RewardConfig r;
   EXPECT_EQ(Reward(r, 0, false, 0, 0, 0.04).path, 0.0);
-  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0.12).path, 0.5 * (0.12 / 0.04 - 1), 1e-12);
+  EXPECT_NEAR(Reward(r, 0, false, 0, 0, 0.12).path, r.path * (0.12 / 0.04 - 1), 1e-12);
+  EXPECT_GT(r.path, 0.0);
 }
 
 TEST(TrackerRewardTest, PitchTermUsesShortestAngleOver180) {

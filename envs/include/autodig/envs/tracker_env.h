@@ -106,7 +106,7 @@ struct TaskSamplerConfig {
   double precise_max_distance_m = 0.25;
   // A share of episodes are long swings across the workspace, like the mission's approach from
   // the truck to the pile and loaded transport back (P01-P10).
-  double long_probability = 0.35;
+  double long_probability = 0.0;  // off by default: it costs the 2-cm precision (Table II)
   double long_min_distance_m = 0.9;
   double long_max_distance_m = 2.3;
   double long_max_yaw_change_deg = 170.0;
