@@ -6,7 +6,6 @@
 <mujoco model="autodig_site">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.01" integrator="implicit" gravity="0 0 -9.81"/>
-  <size njmax="200" nconmax="50"/>
   <visual>
     <global offwidth="640" offheight="480" fovy="60"/>
     <quality shadowsize="1024"/>
@@ -28,6 +27,9 @@
   </asset>
 
   <include file="excavator.mjcf.xml"/>
+  <!-- After the include, whose compiled URDF asks for njmax 500 (an arena of ~10 MB per mjData):
+       this scene needs few constraints, and 80 environments then fit in cache-friendly memory. -->
+  <size njmax="200" nconmax="50" nstack="100000"/>
 
   <worldbody>
     <light name="sun" pos="1.0 -1.0 3.0" dir="-0.2 0.3 -1" directional="true" castshadow="true"

@@ -12,7 +12,8 @@ function(autodig_add_library name)
 endfunction()
 
 function(autodig_compile_options target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  # -Wmaybe-uninitialized: GCC 12 false positives inside Eigen's AVX-512 paths (hundreds of lines).
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
   if(AUTODIG_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()

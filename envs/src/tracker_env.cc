@@ -158,7 +158,9 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
 void TrackerEnv::Reset(std::mt19937_64& rng) { Reset(SampleEpisode(rng), rng); }
 
 void TrackerEnv::Reset(const EpisodeSpec& spec, std::mt19937_64& rng) {
-  machine_->set_params(spec.randomize ? Randomize(nominal_, cfg_.randomization, rng) : nominal_);
+  const hydraulics::MachineParams p =
+      spec.randomize ? Randomize(nominal_, cfg_.randomization, rng) : nominal_;
+  machine_->set_hydraulics(p.hydraulics, p.controller);
   machine_->set_payload_kg(spec.payload_kg);
   machine_->ResetJoints(spec.q0);
   std::string why;

@@ -58,8 +58,25 @@ void SimMachine::set_params(const hydraulics::MachineParams& params) {
   linkage_ = hydraulics::Linkage(params_.linkage);
 }
 
+void SimMachine::set_hydraulics(const hydraulics::HydraulicParams& hydraulics,
+                                const hydraulics::ControllerParams& controller) {
+  params_.hydraulics = hydraulics;
+  params_.controller = controller;
+}
+
 void SimMachine::Reset(const core::CylArray& cyl_pos_m, double yaw_rad) {
-  mj_resetData(model_, data_.get());
+  // The state MuJoCo integrates from, reset by hand: mj_resetData also clears the whole
+  // arena, which cost ~0.4 ms per episode in the env pool.
+  mjData* d0 = data_.get();
+  d0->time = 0;
+  mju_copy(d0->qpos, model_->qpos0, model_->nq);
+  mju_zero(d0->qvel, model_->nv);
+  mju_zero(d0->qacc_warmstart, model_->nv);
+  mju_zero(d0->qfrc_applied, model_->nv);
+  mju_zero(d0->xfrc_applied, 6 * model_->nbody);
+  if (model_->na) mju_zero(d0->act, model_->na);
+  mju_zero(d0->ctrl, model_->nu);
+  for (auto& w : d0->warning) w = mjWarningStat{};
   for (std::size_t a = 0; a < kNumCylinders; ++a) {
     const auto ax = core::Axis(a);
     stroke_[a] = std::clamp(cyl_pos_m[a], linkage_.StrokeMin(ax), linkage_.StrokeMax(ax));

@@ -88,6 +88,9 @@ class SimMachine : public core::Machine {
   void set_payload_kg(double kg) { config_.payload_kg = kg; }
   // Replaces the hydraulic parameters (domain randomization between episodes).
   void set_params(const hydraulics::MachineParams& params);
+  // Replaces only the actuator and controller parameters (the geometry stays): cheap.
+  void set_hydraulics(const hydraulics::HydraulicParams& hydraulics,
+                      const hydraulics::ControllerParams& controller);
   const hydraulics::MachineParams& params() const { return params_; }
   const hydraulics::Linkage& linkage() const { return linkage_; }
   const SimTruth& truth() const { return truth_; }
