@@ -250,6 +250,10 @@ void TrackerEnv::MakeObservation() {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+constexpr int kSpinIterations = 2000;
+}  // namespace
+
 TrackerEnvPool::TrackerEnvPool(int num_envs, int num_threads, const TrackerEnvConfig& cfg,
                                const hydraulics::MachineParams& params) {
   if (num_envs < 1) throw std::invalid_argument("env pool: --envs must be >= 1");
@@ -281,18 +285,22 @@ void TrackerEnvPool::WorkerLoop(int worker) {
   const int nthreads = int(workers_.size()) + 1;
   for (;;) {
     const std::function<void(int)>* job;
+    // Steps come back to back during a rollout: spin briefly before sleeping, since waking a
+    // sleeping thread costs as much as a good share of a step here.
+    for (int spin = 0; spin < kSpinIterations && generation_.load() == seen; ++spin)
+      std::this_thread::yield();
     {
       std::unique_lock<std::mutex> lk(mu_);
-      cv_start_.wait(lk, [&] { return stop_ || generation_ != seen; });
+      cv_start_.wait(lk, [&] { return stop_ || generation_.load() != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load();
       job = job_;
     }
     const int n = num_envs(), begin = n * worker / nthreads, end = n * (worker + 1) / nthreads;
     for (int i = begin; i < end; ++i) (*job)(i);
     {
       std::lock_guard<std::mutex> lk(mu_);
-      if (--pending_ == 0) cv_done_.notify_one();
+      if (pending_.fetch_sub(1) == 1) cv_done_.notify_one();
     }
   }
 }
@@ -308,8 +316,10 @@ void TrackerEnvPool::RunParallel(const std::function<void(int)>& fn) {
   cv_start_.notify_all();
   const int n = num_envs(), end = n / nthreads;
   for (int i = 0; i < end; ++i) fn(i);
+  for (int spin = 0; spin < kSpinIterations && pending_.load() != 0; ++spin)
+    std::this_thread::yield();
   std::unique_lock<std::mutex> lk(mu_);
-  cv_done_.wait(lk, [&] { return pending_ == 0; });
+  cv_done_.wait(lk, [&] { return pending_.load() == 0; });
 }
 
 void TrackerEnvPool::Reset(std::uint64_t seed) {

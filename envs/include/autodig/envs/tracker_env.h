@@ -7,6 +7,7 @@
 // settings (RewardConfig). Ends on completion (success) or at the time limit (truncated).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -263,8 +264,9 @@ class TrackerEnvPool {
   std::mutex mu_;
   std::condition_variable cv_start_, cv_done_;
   const std::function<void(int)>* job_ = nullptr;
-  std::uint64_t generation_ = 0;
-  int pending_ = 0;
+  // Published under mu_; read without it by the short spin that precedes blocking.
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> pending_{0};
   bool stop_ = false;
 };
 
