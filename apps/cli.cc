@@ -120,7 +120,7 @@ std::string Args::Usage() const {
   out << "usage: autodig " << command_ << " [options]\n\n" << summary_ << "\n\noptions:\n";
   for (const auto& f : flags_) {
     std::string left = "  --" + f.name;
-    if (!f.is_bool) left += f.arity == 1 ? " V" : " V×" + std::to_string(f.arity);
+    if (!f.is_bool) left += f.arity == 1 ? " V" : " V x" + std::to_string(f.arity);
     out << left;
     for (std::size_t pad = left.size(); pad < 24; ++pad) out << ' ';
     out << " " << f.help;

@@ -45,7 +45,7 @@ env:
     transport_pitch_deg: 180.0
     intermediate_tol_m: 0.40
     endpoint_tol_m: 0.25
-    precise_probability: 0.3
+    precise_probability: 0.45
     precise_tol_m: 0.02
     precise_min_distance_m: 0.05
     precise_max_distance_m: 0.25

@@ -101,7 +101,7 @@ struct TaskSamplerConfig {
   double endpoint_tol_m = 0.25;
   // A share of episodes are short local moves that ask for a precise stop (the 2-cm
   // local-motion protocol of Table II).
-  double precise_probability = 0.3;
+  double precise_probability = 0.45;
   double precise_tol_m = 0.02;
   double precise_min_distance_m = 0.05;
   double precise_max_distance_m = 0.25;
