@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "autodig/hydraulics/actuator.h"
+#include "autodig/mission/control_loop.h"
 
 namespace autodig::mission {
 namespace {
@@ -103,36 +104,9 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
 }
 
 RoutineRun RunRoutine(core::Machine* machine, SetpointRoutine* routine, int max_cycles) {
-  RoutineRun run;
-  std::string why;
-  if (!machine->Activate(core::CommandMode::kNormalized, &why)) {
-    run.error = "manual mode refused: " + why;
-    return run;
-  }
-  routine->Start();
-  core::MachineState s;
-  if (!machine->Read(&s)) {
-    run.error = "no machine state";
-    return run;
-  }
-  const double t0 = s.stamp_s;
-  for (; run.cycles < max_cycles; ++run.cycles) {
-    if (!machine->Read(&s)) {
-      run.error = "no machine state";
-      return run;
-    }
-    const core::Command cmd = routine->Step(s);
-    if (routine->done()) break;
-    if (!machine->Write(cmd)) {
-      run.error = "the machine refused a command (lifecycle left active)";
-      return run;
-    }
-    machine->Cycle();
-  }
-  run.duration_s = s.stamp_s - t0;
-  run.ok = routine->done();
-  if (!run.ok) run.error = "cycle cap reached before the routine finished";
-  return run;
+  const LoopRun r = RunControlLoop(machine, core::CommandMode::kNormalized, routine, max_cycles,
+                                   "cycle cap reached before the routine finished");
+  return RoutineRun{r.ok, r.error, r.cycles, r.duration_s};
 }
 
 }  // namespace autodig::mission

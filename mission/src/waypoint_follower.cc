@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "autodig/hydraulics/actuator.h"
+#include "autodig/mission/control_loop.h"
 
 namespace autodig::mission {
 namespace {
@@ -110,37 +111,9 @@ core::Command WaypointFollower::Step(const core::MachineState& s) {
 }
 
 FollowRun RunFollower(core::Machine* machine, WaypointFollower* follower, int max_cycles) {
-  FollowRun run;
-  std::string why;
-  if (!machine->Activate(core::CommandMode::kVelocity, &why)) {
-    run.error = "velocity mode refused: " + why;
-    return run;
-  }
-  follower->Start();
-  core::MachineState s;
-  if (!machine->Read(&s)) {
-    run.error = "no machine state";
-    return run;
-  }
-  const double t0 = s.stamp_s;
-  for (; run.cycles < max_cycles; ++run.cycles) {
-    if (!machine->Read(&s)) {
-      run.error = "no machine state";
-      return run;
-    }
-    const core::Command cmd = follower->Step(s);
-    if (follower->done()) break;
-    if (!machine->Write(cmd)) {
-      run.error = "the machine refused a command (lifecycle left active)";
-      return run;
-    }
-    machine->Cycle();
-  }
-  run.duration_s = s.stamp_s - t0;
-  run.timeouts = follower->timeouts();
-  run.ok = follower->done();
-  if (!run.ok) run.error = "cycle cap reached before the last waypoint";
-  return run;
+  const LoopRun r = RunControlLoop(machine, core::CommandMode::kVelocity, follower, max_cycles,
+                                   "cycle cap reached before the last waypoint");
+  return FollowRun{r.ok, r.error, r.cycles, r.duration_s, follower->timeouts()};
 }
 
 }  // namespace autodig::mission
