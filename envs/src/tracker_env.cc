@@ -267,8 +267,9 @@ TrackerEnvPool::TrackerEnvPool(int num_envs, int num_threads, const TrackerEnvCo
   dones_.assign(num_envs, 0);
   truncated_.assign(num_envs, 0);
   successes_.assign(num_envs, 0);
-  num_threads = std::clamp(num_threads, 1, num_envs);
-  for (int w = 1; w < num_threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+  // Set before any worker starts: workers must not read workers_ while it grows.
+  num_threads_ = std::clamp(num_threads, 1, num_envs);
+  for (int w = 1; w < num_threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
 }
 
 TrackerEnvPool::~TrackerEnvPool() {
@@ -282,7 +283,7 @@ TrackerEnvPool::~TrackerEnvPool() {
 
 void TrackerEnvPool::WorkerLoop(int worker) {
   std::uint64_t seen = 0;
-  const int nthreads = int(workers_.size()) + 1;
+  const int nthreads = num_threads_;
   for (;;) {
     const std::function<void(int)>* job;
     // Steps come back to back during a rollout: spin briefly before sleeping, since waking a
@@ -306,7 +307,7 @@ void TrackerEnvPool::WorkerLoop(int worker) {
 }
 
 void TrackerEnvPool::RunParallel(const std::function<void(int)>& fn) {
-  const int nthreads = int(workers_.size()) + 1;
+  const int nthreads = num_threads_;
   {
     std::lock_guard<std::mutex> lk(mu_);
     job_ = &fn;

@@ -261,6 +261,7 @@ class TrackerEnvPool {
   const float* actions_ = nullptr;
   // Thread pool: workers take contiguous blocks of envs.
   std::vector<std::thread> workers_;
+  int num_threads_ = 1;  // workers_ + the calling thread
   std::mutex mu_;
   std::condition_variable cv_start_, cv_done_;
   const std::function<void(int)>* job_ = nullptr;
