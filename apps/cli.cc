@@ -44,8 +44,9 @@ bool Args::Parse(const std::vector<std::string>& argv) {
       has_inline = true;
     }
     const Flag* f = Find(name);
-    if (!f) throw std::invalid_argument("autodig " + command_ + ": unknown option --" + name +
-                                        " (see --help)");
+    if (!f)
+      throw std::invalid_argument("autodig " + command_ + ": unknown option --" + name +
+                                  " (see --help)");
     auto& vals = values_[name];
     vals.clear();
     if (f->is_bool) {
@@ -54,7 +55,8 @@ bool Args::Parse(const std::vector<std::string>& argv) {
       continue;
     }
     if (has_inline) {
-      if (f->arity != 1) throw std::invalid_argument("--" + name + " takes " + std::to_string(f->arity) + " values");
+      if (f->arity != 1)
+        throw std::invalid_argument("--" + name + " takes " + std::to_string(f->arity) + " values");
       vals.push_back(inline_value);
       continue;
     }

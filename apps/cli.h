@@ -18,7 +18,8 @@ class Args {
     bool is_bool = false;
     int arity = 1;  // values per flag (e.g. --target X Y Z has 3)
   };
-  Args(std::string command, std::string summary) : command_(std::move(command)), summary_(std::move(summary)) {}
+  Args(std::string command, std::string summary)
+      : command_(std::move(command)), summary_(std::move(summary)) {}
 
   Args& Opt(const std::string& name, const std::string& default_value, const std::string& help,
             int arity = 1);

@@ -48,8 +48,10 @@ int BenchSim(const std::vector<std::string>& argv) {
   core::MachineState s;
   while (NowSeconds() - t0 < secs) {
     for (int i = 0; i < 100; ++i, ++n) {
-      if (n % 40 == 0) m.ResetJoints({0.5, 1.7, 3.0, 0.0}), m.Activate(core::CommandMode::kVelocity);
-      m.Write(core::Command{core::CommandMode::kVelocity, {u(rng), u(rng), u(rng), 10 * u(rng)}, 0});
+      if (n % 40 == 0)
+        m.ResetJoints({0.5, 1.7, 3.0, 0.0}), m.Activate(core::CommandMode::kVelocity);
+      m.Write(
+          core::Command{core::CommandMode::kVelocity, {u(rng), u(rng), u(rng), 10 * u(rng)}, 0});
       m.Cycle();
       m.Read(&s);
     }
@@ -84,7 +86,8 @@ int BenchTrain(const std::vector<std::string>& argv) {
   // Bare physics on as many threads as the pool uses.
   std::vector<std::thread> ts;
   std::vector<double> rates(cfg.threads);
-  for (int t = 0; t < cfg.threads; ++t) ts.emplace_back([&, t] { rates[t] = BareMjStepRate(secs); });
+  for (int t = 0; t < cfg.threads; ++t)
+    ts.emplace_back([&, t] { rates[t] = BareMjStepRate(secs); });
   for (auto& t : ts) t.join();
   double bare = 0;
   for (double r : rates) bare += r;
@@ -114,12 +117,15 @@ int BenchTrain(const std::vector<std::string>& argv) {
   trainer.Train();
   const double e2e = trainer.steps() / (NowSeconds() - t0);
 
-  std::printf("env pool (%d envs, %d threads):  %10.0f env steps/s\n", env.num_envs(), cfg.threads, pool);
-  std::printf("bare mj_step x %d threads:         %10.0f steps/s = %.0f env steps/s at %d substeps\n",
-              cfg.threads, bare, bare / sub, sub);
+  std::printf("env pool (%d envs, %d threads):  %10.0f env steps/s\n", env.num_envs(), cfg.threads,
+              pool);
+  std::printf(
+      "bare mj_step x %d threads:         %10.0f steps/s = %.0f env steps/s at %d substeps\n",
+      cfg.threads, bare, bare / sub, sub);
   std::printf("env overhead over bare physics:    %9.1f%%\n", 100.0 * (bare / sub / pool - 1.0));
-  std::printf("learner:                           %10.0f samples/s (minibatch fwd+bwd, policy+value)\n",
-              learner);
+  std::printf(
+      "learner:                           %10.0f samples/s (minibatch fwd+bwd, policy+value)\n",
+      learner);
   std::printf("end-to-end training:               %10.0f steps/s\n", e2e);
   std::printf("projected %lld-step run:           %10.1f s (%.1f min)\n",
               (long long)cfg.ppo.total_steps, cfg.ppo.total_steps / e2e,
@@ -128,7 +134,8 @@ int BenchTrain(const std::vector<std::string>& argv) {
 }
 
 Register reg_bench_sim("bench sim", "SimMachine vs bare mj_step rates and their ratio", BenchSim);
-Register reg_bench_train("bench train", "env pool, physics, learner and training rates", BenchTrain);
+Register reg_bench_train("bench train", "env pool, physics, learner and training rates",
+                         BenchTrain);
 
 }  // namespace
 }  // namespace autodig::apps

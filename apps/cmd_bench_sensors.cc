@@ -31,8 +31,7 @@ int BenchSensors(const std::vector<std::string>& argv) {
   Args args("bench sensors",
             "LiDAR scans/s with rays per scan (1 and 2 threads), elevation-map builds/s, camera\n"
             "frames/s at 640x480 and 160x120 (with and without shadows).");
-  args.Opt("seconds", "2", "time per measurement")
-      .Opt("rays", "30000", "rays per LiDAR scan");
+  args.Opt("seconds", "2", "time per measurement").Opt("rays", "30000", "rays per LiDAR scan");
   if (!args.Parse(argv)) return 0;
   const double secs = args.GetDouble("seconds");
   sim::InstallMujocoHandlers();
@@ -57,10 +56,11 @@ int BenchSensors(const std::vector<std::string>& argv) {
     lc.threads = threads;
     sim::Lidar lidar(model.get(), ix.site_lidar, lc);
     const double r = Rate(secs, [&] { lidar.Scan(data.get(), k++, &scan); });
-    std::printf("lidar %d thread%s: %7.1f scans/s x %d rays = %.2f Mrays/s (%zu returns/scan; "
-                "%.1f scans/s needed)\n",
-                threads, threads > 1 ? "s" : " ", r, lc.rays_per_scan, r * lc.rays_per_scan / 1e6,
-                scan.points.size(), lc.rate_hz);
+    std::printf(
+        "lidar %d thread%s: %7.1f scans/s x %d rays = %.2f Mrays/s (%zu returns/scan; "
+        "%.1f scans/s needed)\n",
+        threads, threads > 1 ? "s" : " ", r, lc.rays_per_scan, r * lc.rays_per_scan / 1e6,
+        scan.points.size(), lc.rate_hz);
   }
   // Maps from a 3-scan window (as `autodig record terrain` builds them), machine filtered.
   perception::PointCloud cloud;

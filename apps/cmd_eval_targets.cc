@@ -28,7 +28,8 @@ int EvalTargets(const std::vector<std::string>& argv) {
   namespace fs = std::filesystem;
   const std::string dir = args.Get("sequences");
   if (dir.empty()) throw std::invalid_argument("--sequences DIR is required");
-  if (!fs::is_directory(dir)) throw std::invalid_argument("--sequences: " + dir + " is not a folder");
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("--sequences: " + dir + " is not a folder");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_regular_file() && e.path().extension() == ".seq") files.push_back(e.path().string());

@@ -38,8 +38,8 @@ double SampleSd(const std::vector<double>& v) {
 }
 
 // Runs the policy on one episode until completion or the time limit.
-EpisodeResult RunPolicyEpisode(envs::TrackerEnv& env, policy::Mlp& mlp, const envs::EpisodeSpec& spec,
-                               std::mt19937_64& rng) {
+EpisodeResult RunPolicyEpisode(envs::TrackerEnv& env, policy::Mlp& mlp,
+                               const envs::EpisodeSpec& spec, std::mt19937_64& rng) {
   env.Reset(spec, rng);
   const double pitch0 = env.state().bucket_pitch_rad;
   float action[policy::kTrackerActDim];
@@ -119,8 +119,8 @@ int EvalTracker(const std::vector<std::string>& argv) {
       EpisodeResult r = RunPolicyEpisode(env, mlp, SpecFromTask(t, ik), rng);
       r.name = t.name;
       std::printf("  %-6s %-9s %s  %5.2f s  %5.1f cm\n", t.name.c_str(),
-                  r.transport ? "transport" : "approach", r.success ? "done  " : "FAILED",
-                  r.time_s, 100 * r.terminal_error_m);
+                  r.transport ? "transport" : "approach", r.success ? "done  " : "FAILED", r.time_s,
+                  100 * r.terminal_error_m);
       results.push_back(r);
     }
   } else {
@@ -210,8 +210,8 @@ std::vector<MotionTrial> MotionTrials(const hydraulics::Linkage& linkage) {
     Eigen::Vector3d radial = t.start - kin.swing_axis();
     radial.z() = 0;
     radial.normalize();
-    t.target = t.start + 0.10 * (std::cos(core::kPi / 4) * radial + std::sin(core::kPi / 4) *
-                                                                        Eigen::Vector3d::UnitZ());
+    t.target = t.start + 0.10 * (std::cos(core::kPi / 4) * radial +
+                                 std::sin(core::kPi / 4) * Eigen::Vector3d::UnitZ());
     out.push_back(t);
   }
   return out;
@@ -327,8 +327,8 @@ int EvalMotion(const std::vector<std::string>& argv) {
   return 0;
 }
 
-Register reg_eval_tracker("eval tracker", "RL Tracker success rate, time and error on held-out tasks",
-                          EvalTracker);
+Register reg_eval_tracker("eval tracker",
+                          "RL Tracker success rate, time and error on held-out tasks", EvalTracker);
 Register reg_eval_motion("eval motion", "Table II: RL Tracker vs DLS on 10-cm moves at 45 deg",
                          EvalMotion);
 

@@ -32,7 +32,8 @@ int Identify(const std::vector<std::string>& argv) {
                 args.Get("generate").c_str());
     return 0;
   }
-  if (args.Get("log").empty()) throw std::invalid_argument("--log FILE.csv (or --generate) is required");
+  if (args.Get("log").empty())
+    throw std::invalid_argument("--log FILE.csv (or --generate) is required");
   const auto base = hydraulics::LoadMachineParams(args.Get("base"));
   const auto samples = hydraulics::ReadIdentificationLog(args.Get("log"));
   const auto result = hydraulics::Identify(samples, base);

@@ -135,9 +135,8 @@ int RecordTerrain(const std::vector<std::string>& argv) {
     const double x = std::uniform_real_distribution<double>(0.8, 1.3)(rng);
     const double y = std::uniform_real_distribution<double>(-0.3, 0.8)(rng);
     ApplyDepression(&soil, x, y, std::stod(dep[0]), std::stod(dep[1]));
-    std::snprintf(depression_note, sizeof depression_note,
-                  " depression=(%.2f,%.2f) r=%.2f d=%.2f", x, y, std::stod(dep[0]),
-                  std::stod(dep[1]));
+    std::snprintf(depression_note, sizeof depression_note, " depression=(%.2f,%.2f) r=%.2f d=%.2f",
+                  x, y, std::stod(dep[0]), std::stod(dep[1]));
   }
   Mirror(soil, model.get(), ix.hfield_soil);
 
@@ -171,10 +170,11 @@ int RecordTerrain(const std::vector<std::string>& argv) {
   perception::WriteSequence(seq, out);
   double valid = 0;
   for (const auto& f : seq.frames) valid += f.map.NumValid();
-  std::printf("%s (%s): %d maps over %.1f s (%.2f Hz), %.0f valid cells per map of %d, ground observed "
-              "in %d cells -> %s\n",
-              name.c_str(), info, frames, frames * lidar.period_s(), lc.rate_hz, valid / frames,
-              mc.Grid().size(), ground.NumObserved(), out.c_str());
+  std::printf(
+      "%s (%s): %d maps over %.1f s (%.2f Hz), %.0f valid cells per map of %d, ground observed "
+      "in %d cells -> %s\n",
+      name.c_str(), info, frames, frames * lidar.period_s(), lc.rate_hz, valid / frames,
+      mc.Grid().size(), ground.NumObserved(), out.c_str());
   return 0;
 }
 

@@ -50,10 +50,10 @@ std::vector<Row> ReadRows(const std::string& path) {
 // lower into the pile, drag the stick in while curling, lift, swing toward the truck.
 std::vector<Row> DefaultDig() {
   using M = core::CommandMode;
-  return {{0.0, M::kNormalized, {0, 0, 0, 0}},         {0.5, M::kNormalized, {0, 0.8, -0.6, 0}},
-          {3.5, M::kNormalized, {0.8, 0, 0, 0}},       {7.0, M::kNormalized, {0.5, -0.8, 0.5, 0}},
-          {11.0, M::kNormalized, {0, -0.5, 0.9, 0}},   {13.5, M::kNormalized, {-0.9, 0, 0, 0}},
-          {17.0, M::kNormalized, {0, 0, 0, -0.6}},     {19.5, M::kNormalized, {0, 0, 0, 0}}};
+  return {{0.0, M::kNormalized, {0, 0, 0, 0}},       {0.5, M::kNormalized, {0, 0.8, -0.6, 0}},
+          {3.5, M::kNormalized, {0.8, 0, 0, 0}},     {7.0, M::kNormalized, {0.5, -0.8, 0.5, 0}},
+          {11.0, M::kNormalized, {0, -0.5, 0.9, 0}}, {13.5, M::kNormalized, {-0.9, 0, 0, 0}},
+          {17.0, M::kNormalized, {0, 0, 0, -0.6}},   {19.5, M::kNormalized, {0, 0, 0, 0}}};
 }
 
 int Render(const std::vector<std::string>& argv) {
@@ -75,8 +75,7 @@ int Render(const std::vector<std::string>& argv) {
   const std::string out = args.Get("out");
   if (out.empty()) throw std::invalid_argument("--out FILE.mp4|DIR is required");
   const auto rows = args.Get("commands").empty() ? DefaultDig() : ReadRows(args.Get("commands"));
-  const double seconds =
-      args.Has("seconds") ? args.GetDouble("seconds") : rows.back().t + 1.0;
+  const double seconds = args.Has("seconds") ? args.GetDouble("seconds") : rows.back().t + 1.0;
 
   sim::InstallMujocoHandlers();
   sim::SoilSim sim(sim::SimWorld::Default(), hydraulics::LoadMachineParams(args.Get("machine")),
@@ -135,15 +134,15 @@ int Render(const std::vector<std::string>& argv) {
   progress.Finish();
   writer.Close();
   const int frames = writer.frames();
-  std::printf("%d frames (%.1f fps, %dx%d, %s camera) over %.1f s -> %s; bucket fill %.2f kg, "
-              "truck %.2f kg\n",
-              frames, fps, cc.width, cc.height, args.Get("camera").c_str(), cycles * m.control_period_s(),
-              out.c_str(), sim.soil().FillMass(), sim.soil().TruckMass() - soil0);
+  std::printf(
+      "%d frames (%.1f fps, %dx%d, %s camera) over %.1f s -> %s; bucket fill %.2f kg, "
+      "truck %.2f kg\n",
+      frames, fps, cc.width, cc.height, args.Get("camera").c_str(), cycles * m.control_period_s(),
+      out.c_str(), sim.soil().FillMass(), sim.soil().TruckMass() - soil0);
   return 0;
 }
 
-Register reg_render("render", "record a simulated dig as MP4 video or PNG frames (OSMesa)",
-                    Render);
+Register reg_render("render", "record a simulated dig as MP4 video or PNG frames (OSMesa)", Render);
 
 }  // namespace
 }  // namespace autodig::apps

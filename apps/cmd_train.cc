@@ -37,7 +37,8 @@ int TrainTracker(const std::vector<std::string>& argv) {
   TrackerTrainConfig cfg;
   if (resume) {
     const std::string saved = out + "/tracker_config.yaml";
-    if (!fs::exists(saved)) throw std::runtime_error(saved + ": not found (is " + out + " a run folder?)");
+    if (!fs::exists(saved))
+      throw std::runtime_error(saved + ": not found (is " + out + " a run folder?)");
     cfg = LoadTrackerTrainConfig(saved);
   } else {
     cfg = LoadTrackerTrainConfig(args.Get("config"));
@@ -76,9 +77,11 @@ int TrainTracker(const std::vector<std::string>& argv) {
   if (!hist.empty())
     std::printf("last rollout: return %.2f, success %.1f%%\n", hist.back().mean_return,
                 100.0 * hist.back().success_rate);
-  std::printf("policy:     %s/policy.bin\ncheckpoint: %s/checkpoint.bin\ncurve:      %s/learning_curve.png\n"
-              "log:        %s/progress.csv\nconfig:     %s/tracker_config.yaml\n",
-              out.c_str(), out.c_str(), out.c_str(), out.c_str(), out.c_str());
+  std::printf(
+      "policy:     %s/policy.bin\ncheckpoint: %s/checkpoint.bin\ncurve:      "
+      "%s/learning_curve.png\n"
+      "log:        %s/progress.csv\nconfig:     %s/tracker_config.yaml\n",
+      out.c_str(), out.c_str(), out.c_str(), out.c_str(), out.c_str());
   return 0;
 }
 

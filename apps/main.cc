@@ -11,8 +11,9 @@ int main(int argc, char** argv) {
   using autodig::apps::Registry;
   std::vector<std::string> args(argv + 1, argv + argc);
   auto usage = [] {
-    std::printf("usage: autodig <command> [options]   (autodig <command> --help for details)\n\n"
-                "commands:\n");
+    std::printf(
+        "usage: autodig <command> [options]   (autodig <command> --help for details)\n\n"
+        "commands:\n");
     for (const auto& c : Registry()) std::printf("  %-18s %s\n", c.name.c_str(), c.summary.c_str());
   };
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {

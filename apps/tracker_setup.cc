@@ -10,9 +10,9 @@ TrackerTrainConfig LoadTrackerTrainConfig(const std::string& path) {
 }
 
 policy::Mlp LoadTrackerPolicy(const std::string& path) {
-  return policy::LoadPolicy(path, policy::ObservationContract{policy::kTrackerObsContract,
-                                                              policy::kTrackerObsDim,
-                                                              policy::kTrackerActDim});
+  return policy::LoadPolicy(
+      path, policy::ObservationContract{policy::kTrackerObsContract, policy::kTrackerObsDim,
+                                        policy::kTrackerActDim});
 }
 
 }  // namespace autodig::apps

@@ -52,7 +52,8 @@ hydraulics::MachineParams Randomize(const hydraulics::MachineParams& nominal,
   hydraulics::MachineParams p = nominal;
   for (auto& ax : p.hydraulics.axis) {
     for (hydraulics::DirectionParams* d : {&ax.positive, &ax.negative}) {
-      d->dead_zone = std::clamp(d->dead_zone * Uniform(rng, 1 - r.dead_zone, 1 + r.dead_zone), 0.0, 0.85);
+      d->dead_zone =
+          std::clamp(d->dead_zone * Uniform(rng, 1 - r.dead_zone, 1 + r.dead_zone), 0.0, 0.85);
       d->speed_limit *= Uniform(rng, 1 - r.speed_limit, 1 + r.speed_limit);
       d->lag_s *= Uniform(rng, 1 - r.lag, 1 + r.lag);
     }
@@ -116,10 +117,10 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   const double kind = Uniform(rng, 0, 1);
   const bool precise = kind < t.precise_probability;
   const bool long_move = !precise && kind < t.precise_probability + t.long_probability;
-  const double dmin = precise ? t.precise_min_distance_m
-                              : (long_move ? t.long_min_distance_m : t.min_distance_m);
-  const double dmax = precise ? t.precise_max_distance_m
-                              : (long_move ? t.long_max_distance_m : t.max_distance_m);
+  const double dmin =
+      precise ? t.precise_min_distance_m : (long_move ? t.long_min_distance_m : t.min_distance_m);
+  const double dmax =
+      precise ? t.precise_max_distance_m : (long_move ? t.long_max_distance_m : t.max_distance_m);
   const double yaw_span =
       core::DegToRad(long_move ? t.long_max_yaw_change_deg : t.max_yaw_change_deg);
   for (int attempt = 0; attempt < 10000; ++attempt) {
@@ -128,8 +129,8 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     if (!tip_ok(start)) continue;
     core::JointArray q1 = random_q(q0[kSwing], yaw_span);
     // Orient the goal near the task's pitch: pitch falls one for one with the bucket angle.
-    const double goal_pitch =
-        target_pitch + core::DegToRad(Uniform(rng, -t.goal_pitch_spread_deg, t.goal_pitch_spread_deg));
+    const double goal_pitch = target_pitch + core::DegToRad(Uniform(rng, -t.goal_pitch_spread_deg,
+                                                                    t.goal_pitch_spread_deg));
     double k = q1[kBucket] + core::AngleDiff(kin.Pitch(q1), goal_pitch);
     const double klo = lk.JointMin(kBucket), khi = lk.JointMax(kBucket);
     while (k < klo) k += 2 * core::kPi;
@@ -228,13 +229,14 @@ double TrackerEnv::Step(const float* action) {
   const int arrivals = progress_.Update(task_, state_.tip_pos_m);
   const double rho_gain = progress_.progress(task_) - rho0;
   const double w = state_.swing_rate_radps;
-  const double v_norm = w / (w >= 0 ? obs_cfg_.rate_limit_pos[kSwing] : obs_cfg_.rate_limit_neg[kSwing]);
-  terms_ = ComputeReward(cfg_.reward, task_, arrivals, progress_.done(), rho_gain,
-                         progress_.target_distance(), progress_.path_distance(),
-                         state_.bucket_pitch_rad, a, prev_action_, dz_pos_, dz_neg_,
-                         was_final_transport || (task_.mode == policy::TaskMode::kTransport &&
-                                                 progress_.target_index() == last),
-                         (task_.points[last] - state_.tip_pos_m).norm(), v_norm);
+  const double v_norm =
+      w / (w >= 0 ? obs_cfg_.rate_limit_pos[kSwing] : obs_cfg_.rate_limit_neg[kSwing]);
+  terms_ = ComputeReward(
+      cfg_.reward, task_, arrivals, progress_.done(), rho_gain, progress_.target_distance(),
+      progress_.path_distance(), state_.bucket_pitch_rad, a, prev_action_, dz_pos_, dz_neg_,
+      was_final_transport ||
+          (task_.mode == policy::TaskMode::kTransport && progress_.target_index() == last),
+      (task_.points[last] - state_.tip_pos_m).norm(), v_norm);
   prev_action_ = a;
   ++steps_;
   done_ = progress_.done() || steps_ >= max_steps_;
@@ -258,7 +260,8 @@ TrackerEnvPool::TrackerEnvPool(int num_envs, int num_threads, const TrackerEnvCo
                                const hydraulics::MachineParams& params) {
   if (num_envs < 1) throw std::invalid_argument("env pool: --envs must be >= 1");
   auto world = sim::SimWorld::Default();
-  for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TrackerEnv>(world, params, cfg));
+  for (int i = 0; i < num_envs; ++i)
+    envs_.push_back(std::make_unique<TrackerEnv>(world, params, cfg));
   rngs_.resize(num_envs);
   const int n = num_envs * policy::kTrackerObsDim;
   obs_.assign(n, 0.f);

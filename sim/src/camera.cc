@@ -3,11 +3,11 @@
 #include <GL/osmesa.h>
 
 #include <cstring>
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <filesystem>
 #include <stdexcept>
 
 #include "autodig/core/config.h"
@@ -41,15 +41,22 @@ CameraRenderer::CameraRenderer(const mjModel* m, const CameraConfig& config)
   if (!m) throw std::invalid_argument("camera: no model");
   const int ow = m->vis.global.offwidth, oh = m->vis.global.offheight;
   if (config_.width > ow || config_.height > oh)
-    throw std::invalid_argument("camera: " + std::to_string(config_.width) + "x" +
-                                std::to_string(config_.height) +
-                                " exceeds the scene's offscreen buffer " + std::to_string(ow) +
-                                "x" + std::to_string(oh) +
-                                " (<visual><global offwidth offheight/> in the scene)");
+    throw std::invalid_argument(
+        "camera: " + std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+        " exceeds the scene's offscreen buffer " + std::to_string(ow) + "x" + std::to_string(oh) +
+        " (<visual><global offwidth offheight/> in the scene)");
   Impl& s = *impl_;
-  const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA,          OSMESA_DEPTH_BITS, 24,
-                         OSMESA_STENCIL_BITS, 8,                    OSMESA_ACCUM_BITS, 0,
-                         OSMESA_PROFILE,      OSMESA_COMPAT_PROFILE, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         8,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
+                         0};
   s.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!s.ctx) throw std::runtime_error("camera: OSMesaCreateContextAttribs failed");
   s.buf_w = ow;
@@ -116,7 +123,8 @@ void WritePng(const RgbImage& image, const std::string& path) {
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   std::vector<std::uint8_t> png;
   if (!cv::imencode(".png", bgr, png)) throw std::runtime_error("cannot encode image " + path);
-  core::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  core::WriteFileAtomic(path,
+                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 struct FrameWriter::Impl {
@@ -129,9 +137,10 @@ FrameWriter::FrameWriter(const std::string& path, double fps, int width, int hei
   namespace fs = std::filesystem;
   video_ = fs::path(path).extension() == ".mp4";
   if (video_) {
-    impl_->writer.open(path + ".tmp.mp4", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-                       cv::Size(width, height));
-    if (!impl_->writer.isOpened()) throw std::runtime_error("cannot open a video writer for " + path);
+    impl_->writer.open(path + ".tmp.mp4", cv::CAP_FFMPEG,
+                       cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width, height));
+    if (!impl_->writer.isOpened())
+      throw std::runtime_error("cannot open a video writer for " + path);
   } else {
     fs::create_directories(path);
   }

@@ -162,8 +162,7 @@ bool Lidar::AboveHfield(const mjData* d, int geom, const Eigen::Vector3d& p) con
   Eigen::Matrix3d R;
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) R(r, k) = d->geom_xmat[9 * geom + 3 * r + k];
-  const Eigen::Vector3d local =
-      R.transpose() * (p - Eigen::Vector3d(d->geom_xpos + 3 * geom));
+  const Eigen::Vector3d local = R.transpose() * (p - Eigen::Vector3d(d->geom_xpos + 3 * geom));
   const int h = m->geom_dataid[geom];
   const int nrow = m->hfield_nrow[h], ncol = m->hfield_ncol[h];
   const mjtNum* size = m->hfield_size + 4 * h;
@@ -172,8 +171,9 @@ bool Lidar::AboveHfield(const mjData* d, int geom, const Eigen::Vector3d& p) con
   const double fy = std::clamp((local.y() + size[1]) / (2 * size[1]) * (nrow - 1), 0.0, nrow - 1.0);
   const int c0 = std::min(int(fx), ncol - 2), r0 = std::min(int(fy), nrow - 2);
   const double tx = fx - c0, ty = fy - r0;
-  const double z = (1 - ty) * ((1 - tx) * data[r0 * ncol + c0] + tx * data[r0 * ncol + c0 + 1]) +
-                   ty * ((1 - tx) * data[(r0 + 1) * ncol + c0] + tx * data[(r0 + 1) * ncol + c0 + 1]);
+  const double z =
+      (1 - ty) * ((1 - tx) * data[r0 * ncol + c0] + tx * data[r0 * ncol + c0 + 1]) +
+      ty * ((1 - tx) * data[(r0 + 1) * ncol + c0] + tx * data[(r0 + 1) * ncol + c0 + 1]);
   return local.z() > z * size[2] + kHfieldSideTolerance;
 }
 
@@ -188,9 +188,8 @@ void Lidar::CastRange(const mjData* d, std::uint64_t scan_index, int begin, int 
     double dist = mj_ray(model_, d, pnt, vec, groups, 1, -1, &geom);
     // MuJoCo 2.2.2 reports hits on a heightfield's bounding-box side faces above the surface
     // (air over the soil's edge): continue such rays past the face.
-    for (int tries = 0; tries < 4 && dist >= 0 && geom >= 0 &&
-                        model_->geom_type[geom] == mjGEOM_HFIELD;
-         ++tries) {
+    for (int tries = 0;
+         tries < 4 && dist >= 0 && geom >= 0 && model_->geom_type[geom] == mjGEOM_HFIELD; ++tries) {
       const Eigen::Vector3d hit = pos_ + dist * dir;
       if (!AboveHfield(d, geom, hit)) break;
       constexpr double kStep = 1e-4;
@@ -204,7 +203,8 @@ void Lidar::CastRange(const mjData* d, std::uint64_t scan_index, int begin, int 
     double range = -1.0;
     if (dist >= 0 && geom >= 0) {
       const std::uint64_t h1 = LidarHash(std::uint64_t(c.seed), scan_index, 2 * std::uint64_t(r));
-      const std::uint64_t h2 = LidarHash(std::uint64_t(c.seed), scan_index, 2 * std::uint64_t(r) + 1);
+      const std::uint64_t h2 =
+          LidarHash(std::uint64_t(c.seed), scan_index, 2 * std::uint64_t(r) + 1);
       const std::uint64_t h3 = SplitMix(h2);
       if (Unit(h3) >= c.dropout_probability) {
         // Box-Muller from two independent uniforms.

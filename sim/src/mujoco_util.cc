@@ -28,10 +28,14 @@ void InstallMujocoHandlers() {
 long MujocoWarningCount() { return g_warnings.load(); }
 
 std::string DataWarnings(const mjData* d) {
-  static const char* names[mjNWARNING] = {"inertia",        "contact buffer full",
-                                          "constraint buffer full", "VGEOM buffer full",
-                                          "bad QPOS",       "bad QVEL",
-                                          "bad QACC",       "bad CTRL"};
+  static const char* names[mjNWARNING] = {"inertia",
+                                          "contact buffer full",
+                                          "constraint buffer full",
+                                          "VGEOM buffer full",
+                                          "bad QPOS",
+                                          "bad QVEL",
+                                          "bad QACC",
+                                          "bad CTRL"};
   for (int i = 0; i < mjNWARNING; ++i)
     if (d->warning[i].number > 0) return std::string("MuJoCo: ") + names[i];
   return {};

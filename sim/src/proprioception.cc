@@ -78,9 +78,9 @@ ProprioReading Proprioception::Measure(const ProprioTruth& truth) {
 }
 
 ActProprio ActProprioception(const ProprioReading& r) {
-  return {r.cyl_pos_m[0],  r.cyl_pos_m[1],  r.cyl_pos_m[2],        r.cyl_vel_mps[0],
-          r.cyl_vel_mps[1], r.cyl_vel_mps[2], r.joint_rad[0],      r.stick_reported_rad,
-          r.joint_rad[2],  r.swing_rad,      r.swing_rate_radps};
+  return {r.cyl_pos_m[0],   r.cyl_pos_m[1],   r.cyl_pos_m[2],    r.cyl_vel_mps[0],
+          r.cyl_vel_mps[1], r.cyl_vel_mps[2], r.joint_rad[0],    r.stick_reported_rad,
+          r.joint_rad[2],   r.swing_rad,      r.swing_rate_radps};
 }
 
 TelemetrySensorColumns TelemetryColumns(const ProprioReading& r) {

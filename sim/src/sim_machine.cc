@@ -112,9 +112,9 @@ bool SimMachine::Activate(core::CommandMode mode, std::string* why) {
   claim.seq = ++seq_;
   has_pending_ = false;
   hydraulics::ControllerStep(params_.controller, &ctrl_, &claim, act_.velocity, 0.0);
-  const bool ok = ctrl_.mode == (mode == core::CommandMode::kNormalized
-                                     ? hydraulics::ControlMode::kManual
-                                     : hydraulics::ControlMode::kVelocity);
+  const bool ok =
+      ctrl_.mode == (mode == core::CommandMode::kNormalized ? hydraulics::ControlMode::kManual
+                                                            : hydraulics::ControlMode::kVelocity);
   lifecycle_ = ok ? core::Lifecycle::kActive : core::Lifecycle::kSafeZero;
   if (!ok && why) *why = "the controller rejected the mode claim";
   report_.lifecycle = lifecycle_;
@@ -181,7 +181,8 @@ void SimMachine::ComputeLoads() {
     } else {
       load = joint_tau[a] / linkage_.DlDq(ax, data_->qpos[index_.qpos[a]]);
     }
-    truth_.load_fraction[a] = hydraulics::LoadFraction(params_.hydraulics, ax, truth_.valve[a], load);
+    truth_.load_fraction[a] =
+        hydraulics::LoadFraction(params_.hydraulics, ax, truth_.valve[a], load);
   }
 }
 
@@ -190,7 +191,8 @@ void SimMachine::PhysicsStep(const core::Command* fresh_command) {
   mjData* d = data_.get();
   // Controller (STM32 model): measured velocities are the encoder-rate estimates it has.
   core::AxisArray measured = act_.velocity;
-  truth_.valve = hydraulics::ControllerStep(params_.controller, &ctrl_, fresh_command, measured, dt);
+  truth_.valve =
+      hydraulics::ControllerStep(params_.controller, &ctrl_, fresh_command, measured, dt);
 
   // External loads of this step: payload weight (no soil) and whatever the hook applies.
   mju_zero(d->xfrc_applied, 6 * model_->nbody);
@@ -211,7 +213,8 @@ void SimMachine::PhysicsStep(const core::Command* fresh_command) {
   ComputeLoads();
 
   core::AxisArray position = stroke_;
-  hydraulics::ActuatorStep(params_.hydraulics, &act_, truth_.valve, truth_.load_fraction, position, dt);
+  hydraulics::ActuatorStep(params_.hydraulics, &act_, truth_.valve, truth_.load_fraction, position,
+                           dt);
   hydraulics::IntegratePosition(params_.hydraulics, act_, &stroke_, dt);
 
   // Joint set-points from the strokes; the cylinders hold the arm against gravity.
@@ -253,8 +256,8 @@ void SimMachine::UpdateReport() {
   s.swing_rad = yaw;
   core::JointArray q{s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], yaw};
   core::FkResult fk = kin_.Fk(q);
-  s.tip_vel_mps = report_valid_ ? Eigen::Vector3d((fk.tip - prev_tip_) / period)
-                                : Eigen::Vector3d::Zero();
+  s.tip_vel_mps =
+      report_valid_ ? Eigen::Vector3d((fk.tip - prev_tip_) / period) : Eigen::Vector3d::Zero();
   s.tip_pos_m = fk.tip;
   s.bucket_pitch_rate_radps = report_valid_ ? core::AngleDiff(fk.pitch, prev_pitch_) / period : 0.0;
   s.bucket_pitch_rad = fk.pitch;

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 int Need(const mjModel* m, mjtObj type, const char* name) {
   int id = mj_name2id(m, type, name);
-  if (id < 0) throw MujocoError(std::string("scene: missing ") + mju_type2Str(type) + " '" + name + "'");
+  if (id < 0)
+    throw MujocoError(std::string("scene: missing ") + mju_type2Str(type) + " '" + name + "'");
   return id;
 }
 
@@ -71,7 +72,8 @@ SceneIndex IndexScene(const mjModel* m) {
 std::shared_ptr<const SimWorld> SimWorld::Load(const std::string& scene_path_in,
                                                const std::string& urdf_path_in) {
   InstallMujocoHandlers();
-  const std::string scene_path = scene_path_in.empty() ? core::AssetPath("scene.xml") : scene_path_in;
+  const std::string scene_path =
+      scene_path_in.empty() ? core::AssetPath("scene.xml") : scene_path_in;
   const std::string urdf_path =
       urdf_path_in.empty() ? core::AssetPath("excavator.urdf") : urdf_path_in;
   char err[1024] = "";
@@ -110,7 +112,8 @@ std::shared_ptr<const SimWorld> SimWorld::Load(const std::string& scene_path_in,
   for (int b = 1; b < robot->nbody; ++b) {
     const char* name = mj_id2name(robot.get(), mjOBJ_BODY, b);
     int t = name ? mj_name2id(model.get(), mjOBJ_BODY, name) : -1;
-    if (t < 0) throw MujocoError(scene_path + ": machine body '" + (name ? name : "?") + "' missing");
+    if (t < 0)
+      throw MujocoError(scene_path + ": machine body '" + (name ? name : "?") + "' missing");
     mju_copy(model->body_pos + 3 * t, robot->body_pos + 3 * b, 3);
     mju_copy(model->body_quat + 4 * t, robot->body_quat + 4 * b, 4);
     mju_copy(model->body_ipos + 3 * t, robot->body_ipos + 3 * b, 3);

@@ -92,8 +92,8 @@ TEST(TrackerRewardTest, BrakingCostOnlyOnTheFinalTransportLegNearTheGoal) {
   RewardConfig r;
   AxisArray a{0, 0, 0, 0.5};
   // d = 0.25 m: factor 0.5; v = 0.8, a_sw = 0.5: 0.2*0.64 + 0.1*(0.4)^2.
-  RewardTerms on = Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, true, 0.25, 0.8,
-                          policy::TaskMode::kTransport);
+  RewardTerms on =
+      Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, true, 0.25, 0.8, policy::TaskMode::kTransport);
   EXPECT_NEAR(on.stop, 0.5 * (0.2 * 0.64 + 0.1 * 0.16), 1e-12);
   EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, false, 0.25, 0.8).stop, 0.0);
   EXPECT_EQ(Reward(r, 0, false, 0, 0, 0, core::kPi, a, a, true, 0.6, 0.8).stop, 0.0);
@@ -117,7 +117,8 @@ TEST(TrackerEnvTest, ObservationIs38FiniteNumbersAndTaskIsSane) {
     env.Reset(rng);
     ASSERT_GE(env.task().points.size(), 3u);
     EXPECT_NEAR((env.task().points[0] - env.state().tip_pos_m).norm(), 0.0, 1e-3);
-    for (int i = 0; i < policy::kTrackerObsDim; ++i) EXPECT_TRUE(std::isfinite(env.observation()[i]));
+    for (int i = 0; i < policy::kTrackerObsDim; ++i)
+      EXPECT_TRUE(std::isfinite(env.observation()[i]));
     // Task one-hot.
     EXPECT_EQ(env.observation()[27] + env.observation()[28], 1.0f);
   }
@@ -156,32 +157,34 @@ TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
       const int arrivals = prog.Update(spec.task, s.tip_pos_m);
       ret += TrackerEnv::ComputeReward(cfg.reward, spec.task, arrivals, prog.done(),
                                        prog.progress(spec.task) - rho0, prog.target_distance(),
-                                       prog.path_distance(), s.bucket_pitch_rad, kZero, kZero,
-                                       kDz, kDz, false, 1.0, 0.0)
+                                       prog.path_distance(), s.bucket_pitch_rad, kZero, kZero, kDz,
+                                       kDz, false, 1.0, 0.0)
                  .total();
       dev += prog.path_distance();
       steps += 1;
       if (trace && ep < 3 && c % 10 == 0)
-        std::printf("ep %d t %4.1f target %d tip (%.3f %.3f %.3f) goal (%.3f %.3f %.3f) dpath %.3f "
-                    "dgoal %.3f cmd (%.4f %.4f %.4f %.3f)\n",
-                    ep, 0.05 * c, target, s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z(),
-                    spec.task.points[target].x(), spec.task.points[target].y(),
-                    spec.task.points[target].z(), prog.path_distance(), prog.target_distance(),
-                    m.controller().command[0], m.controller().command[1],
-                    m.controller().command[2], m.controller().command[3]);
+        std::printf(
+            "ep %d t %4.1f target %d tip (%.3f %.3f %.3f) goal (%.3f %.3f %.3f) dpath %.3f "
+            "dgoal %.3f cmd (%.4f %.4f %.4f %.3f)\n",
+            ep, 0.05 * c, target, s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z(),
+            spec.task.points[target].x(), spec.task.points[target].y(),
+            spec.task.points[target].z(), prog.path_distance(), prog.target_distance(),
+            m.controller().command[0], m.controller().command[1], m.controller().command[2],
+            m.controller().command[3]);
     }
     ok += prog.done();
     policy::TrackerProgress p0;
     p0.Reset(spec.task, spec.task.points[0]);
-    still += env.max_steps() *
-             TrackerEnv::ComputeReward(cfg.reward, spec.task, 0, false, 0, p0.target_distance(), 0,
-                                       spec.task.target_pitch_rad, kZero, kZero, kDz, kDz, false,
-                                       1.0, 0.0)
-                 .total();
+    still += env.max_steps() * TrackerEnv::ComputeReward(cfg.reward, spec.task, 0, false, 0,
+                                                         p0.target_distance(), 0,
+                                                         spec.task.target_pitch_rad, kZero, kZero,
+                                                         kDz, kDz, false, 1.0, 0.0)
+                                   .total();
   }
-  std::printf("DLS completed %d/%d sampled tasks, %.1f steps per episode, return %.1f (standing "
-              "still, at the target pitch: %.1f), mean path distance %.3f m\n",
-              ok, n, steps / n, ret / n, still / n, dev / steps);
+  std::printf(
+      "DLS completed %d/%d sampled tasks, %.1f steps per episode, return %.1f (standing "
+      "still, at the target pitch: %.1f), mean path distance %.3f m\n",
+      ok, n, steps / n, ret / n, still / n, dev / steps);
   EXPECT_GE(ok, int(0.9 * n));
 }
 

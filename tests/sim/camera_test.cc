@@ -28,8 +28,8 @@ double StdDev(const RgbImage& a) {
 
 class CameraTest : public ::testing::Test {
  protected:
-  CameraTest() : world_(SimWorld::Default()), model_(world_->CopyModel()),
-                 data_(mj_makeData(model_.get())) {
+  CameraTest()
+      : world_(SimWorld::Default()), model_(world_->CopyModel()), data_(mj_makeData(model_.get())) {
     soil::SoilModel soil(soil::DefaultSoilParams());
     soil.ResetLevel(1);
     Mirror(soil);

@@ -21,16 +21,16 @@ namespace {
 // posed at `q` (kinematics only: the sensors need positions, not dynamics).
 class StaticSite {
  public:
-  StaticSite() : world_(SimWorld::Default()), model_(world_->CopyModel()),
-                 soil_(soil::DefaultSoilParams()) {
+  StaticSite()
+      : world_(SimWorld::Default()), model_(world_->CopyModel()), soil_(soil::DefaultSoilParams()) {
     data_.reset(mj_makeData(model_.get()));
   }
   void Mirror() {
     const int id = world_->index().hfield_soil;
-    soil_.terrain().WriteNormalized(model_->hfield_data + model_->hfield_adr[id],
-                                    soil::CellRect{0, 0, soil_.terrain().nx(),
-                                                   soil_.terrain().ny()},
-                                    model_->hfield_size[4 * id + 2]);
+    soil_.terrain().WriteNormalized(
+        model_->hfield_data + model_->hfield_adr[id],
+        soil::CellRect{0, 0, soil_.terrain().nx(), soil_.terrain().ny()},
+        model_->hfield_size[4 * id + 2]);
   }
   void Pose(const core::JointArray& q) {
     const SceneIndex& ix = world_->index();
@@ -165,9 +165,8 @@ TEST(LidarTest, BodyFilterRemovesTheMachineMidDigAndKeepsThePile) {
   site.soil().ResetLevel(6);
   site.Mirror();
   const core::Kinematics& kin = core::Kinematics::Default();
-  for (const core::JointArray& q :
-       {kMidDig, core::JointArray{0.5, 1.7, 3.0, 0.3}, core::JointArray{0.35, 1.9, 2.6, -0.2},
-        kParked}) {
+  for (const core::JointArray& q : {kMidDig, core::JointArray{0.5, 1.7, 3.0, 0.3},
+                                    core::JointArray{0.35, 1.9, 2.6, -0.2}, kParked}) {
     site.Pose(q);
     LidarConfig c;  // the default noise
     Lidar lidar(site.model(), site.index().site_lidar, c);

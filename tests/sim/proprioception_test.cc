@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "autodig/core/config.h"
-#include "autodig/hydraulics/machine_params.h"
 #include "autodig/core/files.h"
+#include "autodig/hydraulics/machine_params.h"
 
 namespace autodig::sim {
 namespace {

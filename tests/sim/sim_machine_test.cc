@@ -60,7 +60,8 @@ TEST_F(SimMachineTest, FullManualActionMovesEachAxisAtItsSpeedLimitBothWays) {
       m_.Reset(start, -sign * 0.5);
       // Long enough for the response lag to settle (swing lag 0.25 s).
       const double rate = HoldManual(Axis(a), sign, 2.4);
-      const auto& dir = sign > 0 ? params_.hydraulics.axis[a].positive : params_.hydraulics.axis[a].negative;
+      const auto& dir =
+          sign > 0 ? params_.hydraulics.axis[a].positive : params_.hydraulics.axis[a].negative;
       const double expected = sign * hydraulics::kCommandToRate[a] * dir.speed_limit;
       EXPECT_NEAR(rate, expected, 0.03 * std::abs(expected))
           << core::kAxisNames[a] << " sign " << sign;

@@ -44,8 +44,9 @@ TEST(SimWorldTest, UrdfForwardKinematicsEqualsMujocoTipSite) {
     Eigen::Matrix3d rot;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) rot(r, c) = d->xmat[9 * ix.body_bucket + 3 * r + c];
-    worst_pitch = std::max(worst_pitch, std::abs(core::AngleDiff(
-        core::Kinematics::PitchFromRotation(rot, q[core::kSwing]), fk.pitch)));
+    worst_pitch = std::max(
+        worst_pitch, std::abs(core::AngleDiff(
+                         core::Kinematics::PitchFromRotation(rot, q[core::kSwing]), fk.pitch)));
   }
   EXPECT_LT(worst, 1e-9) << "max |URDF FK - MuJoCo site| = " << worst;
   EXPECT_LT(worst_pitch, 1e-9);

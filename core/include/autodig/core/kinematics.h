@@ -18,12 +18,12 @@ namespace autodig::core {
 using JointArray = AxisArray;
 
 struct FkResult {
-  Eigen::Vector3d tip = Eigen::Vector3d::Zero();  // tooth tip in fk_root [m]
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();             // tooth tip in fk_root [m]
   Eigen::Matrix3d bucket_rot = Eigen::Matrix3d::Identity();  // bucket_link axes in fk_root
-  Eigen::Vector3d bucket_pivot = Eigen::Vector3d::Zero();   // bucket_joint origin [m]
-  Eigen::Vector3d arm_pivot = Eigen::Vector3d::Zero();      // arm_joint origin [m]
-  Eigen::Vector3d boom_pivot = Eigen::Vector3d::Zero();     // boom_joint origin [m]
-  double pitch = 0.0;  // bucket pitch [rad], (-pi, pi]
+  Eigen::Vector3d bucket_pivot = Eigen::Vector3d::Zero();    // bucket_joint origin [m]
+  Eigen::Vector3d arm_pivot = Eigen::Vector3d::Zero();       // arm_joint origin [m]
+  Eigen::Vector3d boom_pivot = Eigen::Vector3d::Zero();      // boom_joint origin [m]
+  double pitch = 0.0;                                        // bucket pitch [rad], (-pi, pi]
 };
 
 class Kinematics {

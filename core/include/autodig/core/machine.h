@@ -23,8 +23,9 @@ class Machine {
   // Latest state (does not block). Returns false if no valid state is available.
   virtual bool Read(MachineState* state) = 0;
   // Command for the coming control period. The implementation numbers commands itself (the
-  // link layer's command_seq); the caller's `seq` is ignored. Returns false (and drops to safe zero, as the STM32
-  // does) if the command is of another mode than the active one and nonzero, or not finite.
+  // link layer's command_seq); the caller's `seq` is ignored. Returns false (and drops to safe
+  // zero, as the STM32 does) if the command is of another mode than the active one and nonzero, or
+  // not finite.
   virtual bool Write(const Command& command) = 0;
   // Ends the current control period: the simulator advances its physics by one period; the
   // STM32 link waits for the next telemetry row.

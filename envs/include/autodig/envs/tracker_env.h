@@ -204,7 +204,8 @@ class TrackerEnv {
   static RewardTerms ComputeReward(const RewardConfig& r, const policy::TrackerTask& task,
                                    int arrivals, bool completed, double rho_gain,
                                    double target_distance, double path_distance, double pitch,
-                                   const core::AxisArray& action, const core::AxisArray& prev_action,
+                                   const core::AxisArray& action,
+                                   const core::AxisArray& prev_action,
                                    const core::AxisArray& dz_pos, const core::AxisArray& dz_neg,
                                    bool final_transport_leg, double final_distance,
                                    double swing_velocity_norm);

@@ -48,7 +48,7 @@ struct MachineBodyConfig {
 };
 
 struct MachineBodies {
-  std::vector<Capsule> capsules;  // boom, stick
+  std::vector<Capsule> capsules;   // boom, stick
   std::vector<OrientedBox> boxes;  // bucket, cab, base
 };
 

@@ -72,8 +72,8 @@ LidarConfig LoadLidarConfig(const std::string& path);
 
 // One scan. Points in the machine root frame fk_root (= MuJoCo world here) [m].
 struct LidarScan {
-  std::uint64_t index = 0;  // scan counter (pattern phase, noise stream)
-  double stamp_s = 0.0;     // simulation time of the scan [s]
+  std::uint64_t index = 0;                           // scan counter (pattern phase, noise stream)
+  double stamp_s = 0.0;                              // simulation time of the scan [s]
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // sensor position [m]
   std::vector<Eigen::Vector3f> points;               // returns, in ray order
   // Simulator truth, never on the deployment path: the MuJoCo geom each point came from.

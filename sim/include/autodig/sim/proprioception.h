@@ -69,9 +69,9 @@ ProprioTruth TruthOf(const SimMachine& machine);
 // One sensor reading (SI units).
 struct ProprioReading {
   double stamp_s = 0.0;
-  std::uint32_t sensor_seq = 0;        // counts readings since Reset()
-  core::CylArray cyl_pos_m{0, 0, 0};   // quantized encoder positions [m]
-  core::CylArray cyl_vel_mps{0, 0, 0}; // estimated from successive readings [m/s]
+  std::uint32_t sensor_seq = 0;         // counts readings since Reset()
+  core::CylArray cyl_pos_m{0, 0, 0};    // quantized encoder positions [m]
+  core::CylArray cyl_vel_mps{0, 0, 0};  // estimated from successive readings [m/s]
   // URDF joint angles [rad]: boom and bucket from the potentiometers, stick from its encoder
   // through the linkage.
   core::CylArray joint_rad{0, 0, 0};
@@ -110,8 +110,8 @@ class Proprioception {
 inline constexpr int kActProprioSize = 11;
 using ActProprio = std::array<double, kActProprioSize>;
 inline constexpr std::array<std::string_view, kActProprioSize> kActProprioNames = {
-    "boom_pos_m",     "stick_pos_m",   "bucket_pos_m",     "boom_vel_mps",
-    "stick_vel_mps",  "bucket_vel_mps", "boom_angle_rad",  "arm_angle_rad",
+    "boom_pos_m",       "stick_pos_m",     "bucket_pos_m",   "boom_vel_mps",
+    "stick_vel_mps",    "bucket_vel_mps",  "boom_angle_rad", "arm_angle_rad",
     "bucket_angle_rad", "swing_angle_rad", "swing_vel_radps"};
 ActProprio ActProprioception(const ProprioReading& reading);
 

@@ -47,11 +47,11 @@ struct SimConfig {
 
 // Truth that the real machine does not report (for tests, rewards, studies).
 struct SimTruth {
-  core::CylArray cyl_pos_m{};     // integrated cylinder strokes (encoder coordinates)
-  core::AxisArray axis_vel{};     // actuator rates: cylinder length rates [m/s], yaw rate [rad/s]
-  core::AxisArray valve{};        // valve openings commanded by the controller [-1, 1]
+  core::CylArray cyl_pos_m{};       // integrated cylinder strokes (encoder coordinates)
+  core::AxisArray axis_vel{};       // actuator rates: cylinder length rates [m/s], yaw rate [rad/s]
+  core::AxisArray valve{};          // valve openings commanded by the controller [-1, 1]
   core::AxisArray load_fraction{};  // cylinder load over stall force (signed, along extension)
-  core::JointArray q{};           // MuJoCo joint angles, machine order (swing as yaw)
+  core::JointArray q{};             // MuJoCo joint angles, machine order (swing as yaw)
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();  // MuJoCo tooth-tip site
 };
 
