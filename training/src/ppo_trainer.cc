@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 
 #include "autodig/core/config.h"
@@ -86,6 +87,24 @@ TrainProgress ProgressFromArray(const double* a) {
   p.update_s = a[18];
   p.learner_samples_per_s = a[19];
   return p;
+}
+
+// Running mean/std statistics as a checkpoint section.
+std::string EncodeRms(const RunningMeanStd& r) {
+  policy::ByteWriter w;
+  w.Vec(r.mean);
+  w.Vec(r.var);
+  w.F64(r.count);
+  return w.bytes();
+}
+
+RunningMeanStd DecodeRms(std::string_view bytes, const std::string& what) {
+  policy::ByteReader rr(bytes, what);
+  RunningMeanStd r;
+  r.mean = rr.Vec<double>();
+  r.var = rr.Vec<double>();
+  r.count = rr.F64();
+  return r;
 }
 
 }  // namespace
@@ -517,20 +536,8 @@ void PpoTrainer::SaveCheckpoint(const std::string& path) const {
     s << m.rng;
     c.sections["ppo.rng"] = s.str();
   }
-  {
-    policy::ByteWriter w;
-    w.Vec(m.rms.mean);
-    w.Vec(m.rms.var);
-    w.F64(m.rms.count);
-    c.sections["ppo.obs_rms"] = w.bytes();
-  }
-  {
-    policy::ByteWriter w;
-    w.Vec(m.ret_rms.mean);
-    w.Vec(m.ret_rms.var);
-    w.F64(m.ret_rms.count);
-    c.sections["ppo.ret_rms"] = w.bytes();
-  }
+  c.sections["ppo.obs_rms"] = EncodeRms(m.rms);
+  c.sections["ppo.ret_rms"] = EncodeRms(m.ret_rms);
   {
     policy::ByteWriter w;
     w.U64(m.history.size());
@@ -582,10 +589,15 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
     s >> rng;
     if (!s) fail("unreadable RNG state");
   }
-  policy::ByteReader rr(section("ppo.obs_rms"), path + ", section ppo.obs_rms");
-  std::vector<double> mean = rr.Vec<double>(), var = rr.Vec<double>();
-  const double count = rr.F64();
-  if (mean.size() != std::size_t(m.D) || var.size() != std::size_t(m.D)) fail("normalizer sizes");
+  RunningMeanStd obs_rms = DecodeRms(section("ppo.obs_rms"), path + ", section ppo.obs_rms");
+  if (obs_rms.mean.size() != std::size_t(m.D) || obs_rms.var.size() != std::size_t(m.D))
+    fail("normalizer sizes");
+  // Reward normalization came later: checkpoints without it keep the fresh statistics.
+  RunningMeanStd ret_rms = m.ret_rms;
+  if (c.sections.count("ppo.ret_rms")) {
+    ret_rms = DecodeRms(c.sections.at("ppo.ret_rms"), path + ", section ppo.ret_rms");
+    if (ret_rms.mean.size() != 1 || ret_rms.var.size() != 1) fail("return normalizer sizes");
+  }
   policy::ByteReader hr(section("ppo.history"), path + ", section ppo.history");
   const std::uint64_t rows = hr.U64();
   if (hr.U32() != std::uint32_t(kProgressFields)) fail("history layout");
@@ -607,19 +619,8 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
   m.updates = updates;
   m.elapsed_before = elapsed;
   m.rng = rng;
-  m.rms.mean = std::move(mean);
-  m.rms.var = std::move(var);
-  m.rms.count = count;
-  if (c.sections.count("ppo.ret_rms")) {
-    policy::ByteReader qr(c.sections.at("ppo.ret_rms"), path + ", section ppo.ret_rms");
-    std::vector<double> qm = qr.Vec<double>(), qv = qr.Vec<double>();
-    const double qc = qr.F64();
-    if (qm.size() == 1 && qv.size() == 1) {
-      m.ret_rms.mean = qm;
-      m.ret_rms.var = qv;
-      m.ret_rms.count = qc;
-    }
-  }
+  m.rms = std::move(obs_rms);
+  m.ret_rms = std::move(ret_rms);
   m.history = std::move(hist);
   m.env_started = false;  // envs restart from a fresh seed derived from the update count
 }
