@@ -117,7 +117,10 @@ struct PpoTrainer::Impl {
   DenseNet<float> pi_net, v_net;
   // All trainable parameters: [policy net | log_std | value net]; Adam and the grad-norm clip
   // act on this one vector.
-  std::vector<float> theta, grad;
+  // Aligned to Eigen's vector width: the networks' Eigen maps over these peel a number of
+  // leading elements that depends on the address, and so does the summation order. A plain
+  // std::vector made two identical runs in one process differ in the last bits.
+  std::vector<float, Eigen::aligned_allocator<float>> theta, grad;
   std::size_t off_logstd, off_v;
   Adam adam;
   RunningMeanStd rms;
@@ -627,7 +630,7 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
 
 double PpoTrainer::BenchmarkLearner(int minibatches) {
   Impl& m = *impl_;
-  const std::vector<float> saved = m.theta;
+  const auto saved = m.theta;
   const Adam saved_adam = m.adam;
   std::mt19937_64 rng(12345);
   const int B = m.cfg.minibatch_size;
