@@ -13,15 +13,6 @@ double DistanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   return (a + t * ab - p).norm();
 }
 
-double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p) {
-  if (points.empty()) return 0.0;
-  if (points.size() == 1) return (p - points[0]).norm();
-  double best = 1e300;
-  for (std::size_t i = 0; i + 1 < points.size(); ++i)
-    best = std::min(best, DistanceToSegment(points[i], points[i + 1], p));
-  return best;
-}
-
 void TrackerProgress::Reset(const TrackerTask& task, const Eigen::Vector3d& tip) {
   target_ = std::min<int>(1, int(task.points.size()) - 1);
   done_ = false;

@@ -59,8 +59,6 @@ class TrackerProgress {
 // Distance from p to the segment a-b [m]. Does not allocate.
 double DistanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                          const Eigen::Vector3d& p);
-// Distance from p to the polyline through points [m].
-double DistanceToPolyline(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p);
 
 // Normalization of the observation (MACHINE-FACTS "The tracker's 38-D observation").
 struct TrackerObsConfig {
