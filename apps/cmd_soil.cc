@@ -61,6 +61,61 @@ struct Setup {
   }
 };
 
+// Forwards to the simulated machine and records one row per control period (what the bucket
+// did in the soil), for `soil demo --trace`.
+class TracingMachine : public core::Machine {
+ public:
+  TracingMachine(sim::SoilSim* sim, const hydraulics::Linkage& linkage, std::string* csv,
+                 const std::string& method)
+      : sim_(sim), linkage_(linkage), csv_(csv), method_(method) {}
+  void set_phase(const std::string& p) { phase_ = p; }
+  bool Activate(core::CommandMode mode, std::string* why) override {
+    return sim_->machine().Activate(mode, why);
+  }
+  void Deactivate() override { sim_->machine().Deactivate(); }
+  void SafeZero() override { sim_->machine().SafeZero(); }
+  bool Read(core::MachineState* s) override { return sim_->machine().Read(s); }
+  bool Write(const core::Command& c) override {
+    last_ = c;
+    return sim_->machine().Write(c);
+  }
+  void Cycle() override {
+    sim_->machine().Cycle();
+    if (!csv_) return;
+    core::MachineState s;
+    sim_->machine().Read(&s);
+    const soil::SoilStepResult& r = sim_->last_step();
+    const core::AxisArray lf = sim_->machine().truth().load_fraction;
+    const double f = std::sqrt(r.cut_force[0] * r.cut_force[0] + r.cut_force[1] * r.cut_force[1] +
+                               r.cut_force[2] * r.cut_force[2]);
+    char row[512];
+    std::snprintf(row, sizeof row,
+                  "%s,%s,%.3f,%.4f,%.4f,%.4f,%.2f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.1f,%.3f,%.3f,"
+                  "%.3f,%.3f,%.3f,%.3f\n",
+                  method_.c_str(), phase_.c_str(), s.stamp_s, s.tip_pos_m.x(), s.tip_pos_m.y(),
+                  s.tip_pos_m.z(), s.bucket_pitch_rad * 180.0 / M_PI,
+                  linkage_.Normalize(core::kBoom, s.cyl_pos_m[0]),
+                  linkage_.Normalize(core::kStick, s.cyl_pos_m[1]),
+                  linkage_.Normalize(core::kBucket, s.cyl_pos_m[2]), r.fill_mass, r.capacity_mass,
+                  r.cut_depth, f, last_.value[0], last_.value[1], last_.value[2], lf[0], lf[1],
+                  lf[2]);
+    *csv_ += row;
+  }
+  double control_period_s() const override { return sim_->machine().control_period_s(); }
+
+  static constexpr const char* kHeader =
+      "method,phase,t_s,tip_x,tip_y,tip_z,pitch_deg,boom_n,stick_n,bucket_n,fill_kg,"
+      "capacity_kg,cut_depth_m,cut_force_n,cmd_boom,cmd_stick,cmd_bucket,load_boom,load_stick,load_"
+      "bucket\n";
+
+ private:
+  sim::SoilSim* sim_;
+  hydraulics::Linkage linkage_;
+  std::string* csv_;
+  std::string method_, phase_;
+  core::Command last_{};
+};
+
 struct DigOutcome {
   mission::DigCycleResult cycle;
   double fill_after_dig = 0, fill_before_dump = 0, fill_after_dump = 0;
@@ -69,18 +124,25 @@ struct DigOutcome {
   double wall_s = 0;
 };
 
-DigOutcome RunOne(Setup& s, sim::SoilSim& sim, mission::DigMethod method, std::uint64_t seed) {
+DigOutcome RunOne(Setup& s, sim::SoilSim& sim, mission::DigMethod method, std::uint64_t seed,
+                  std::string* trace = nullptr, bool reset = true,
+                  const Eigen::Vector2d* target_override = nullptr) {
   DigOutcome o;
-  sim.ResetLevel(seed);
+  const Eigen::Vector2d target = target_override ? *target_override : s.target;
+  TracingMachine machine(&sim, s.linkage, trace, mission::DigMethodName(method));
+  if (reset) sim.ResetLevel(seed);
+  sim.soil().EmptyTruck();
+  sim.soil().Tare();
   sim.soil().HeightImage(&o.before);
-  const double z_surface = sim.soil().HeightAt(s.target.x(), s.target.y());
+  const double z_surface = sim.soil().HeightAt(target.x(), target.y());
   const mission::PreDigPose pre =
-      mission::PlanPreDigPose({s.target.x(), s.target.y(), z_surface}, s.ik);
+      mission::PlanPreDigPose({target.x(), target.y(), z_surface}, s.ik);
   if (!pre.ok) throw std::runtime_error("pre-dig pose rejected: " + pre.reason);
   sim.machine().ResetJoints(pre.q);
   const double t0 = NowSeconds();
-  o.cycle = mission::RunDigCycle(&sim.machine(), method, s.cycle, s.machine, s.ik, s.target,
-                                 z_surface, [&](const std::string& phase, bool begin) {
+  o.cycle = mission::RunDigCycle(&machine, method, s.cycle, s.machine, s.ik, target, z_surface,
+                                 [&](const std::string& phase, bool begin) {
+                                   machine.set_phase(begin ? phase : "");
                                    const double fill = sim.soil().FillMass();
                                    if (phase == "dig" && !begin) o.fill_after_dig = fill;
                                    if (phase == "dump")
@@ -100,8 +162,7 @@ DigOutcome RunOne(Setup& s, sim::SoilSim& sim, mission::DigMethod method, std::u
 
 void AddArgs(Args* args) {
   args->Opt("machine", core::AssetPath("machines/training.yaml"), "machine parameters")
-      .Opt("soil", core::AssetPath("soil/truck_in_reach.yaml"),
-           "soil parameters (the truck moved within dumping reach, see the file)")
+      .Opt("soil", core::AssetPath("soil/default.yaml"), "soil parameters")
       .Opt("target", "1.1 0.25", "catalog dig target X Y [m]", 2)
       .Opt("dump-offset", "0.05", "bucket pivot beyond the truck centre, radially [m]")
       .Opt("dump-height", "0.17", "bucket pivot above the truck rim [m]")
@@ -110,14 +171,76 @@ void AddArgs(Args* args) {
            "reset pile height above the pool floor [m] (empty: the soil file's)");
 }
 
+// The payload study's five catalog dig targets (MACHINE-FACTS.md, "Study settings"), in order.
+constexpr double kCatalogX = 1.1;
+constexpr double kCatalogY[5] = {0.55, 0.25, -0.05, -0.35, -0.60};
+
+// The paper's digging-payload block: one reset pile, no leveling between scoops, the five
+// catalog targets in order, each scoop weighed (truck emptied and re-tared before each), per
+// method. The pre-dig pose of each target is planned from the current surface.
+int Block(Setup& s, sim::SoilSim& sim, std::uint64_t seed, const Args& args) {
+  const mission::DigMethod methods[2] = {mission::DigMethod::kReferenceDig,
+                                         mission::DigMethod::kFixedDig};
+  std::vector<double> scoops[2];
+  double total[2] = {0, 0}, mbe = 0;
+  std::printf("five-scoop block on a reset %.2f-m pile, seed %llu (scale readings, kg)\n",
+              s.soil.reset.level_height, (unsigned long long)seed);
+  std::printf("%-14s", "target y [m]");
+  for (double y : kCatalogY) std::printf(" %6.2f", y);
+  std::printf(" | %6s %6s\n", "total", "mean");
+  for (int k = 0; k < 2; ++k) {
+    sim.ResetLevel(seed);
+    for (double y : kCatalogY) {
+      const Eigen::Vector2d t(kCatalogX, y);
+      const DigOutcome o = RunOne(s, sim, methods[k], seed, nullptr, /*reset=*/false, &t);
+      if (!o.cycle.ok)
+        throw std::runtime_error(std::string(mission::DigMethodName(methods[k])) + " at y " +
+                                 std::to_string(y) + ": " + o.cycle.error);
+      scoops[k].push_back(o.scale);
+      total[k] += o.scale;
+      mbe = std::max(mbe, o.mass_balance_error);
+    }
+    std::printf("%-14s", mission::DigMethodName(methods[k]));
+    for (double v : scoops[k]) std::printf(" %6.2f", v);
+    std::printf(" | %6.2f %6.2f\n", total[k], total[k] / scoops[k].size());
+  }
+  const long warnings = sim::MujocoWarningCount();
+  std::printf("mass balance error %.2e; MuJoCo warnings %ld\n", mbe, warnings);
+  if (args.Has("json")) {
+    Json j;
+    j.Begin()
+        .Vec("reference_dig_block_kg", scoops[0])
+        .Vec("fixed_dig_block_kg", scoops[1])
+        .Num("reference_dig_total_kg", total[0])
+        .Num("fixed_dig_total_kg", total[1])
+        .Num("mass_balance_error", mbe)
+        .Int("seed", (long long)seed)
+        .Num("level_height_m", s.soil.reset.level_height)
+        .Vec("target_y", std::vector<double>(std::begin(kCatalogY), std::end(kCatalogY)))
+        .Int("mujoco_warnings", warnings)
+        .End();
+    core::WriteFileAtomic(args.Get("json"), j.str());
+    std::printf("wrote %s\n", args.Get("json").c_str());
+  }
+  return warnings == 0 ? 0 : 1;
+}
+
 int Demo(const std::vector<std::string>& argv) {
   Args args("soil demo",
             "Resets a level pile (0.30 m, seeded roughness) and runs the scripted reference dig\n"
             "and the paper's Fixed Dig, each on a fresh reset pile from the same pre-dig pose,\n"
             "with the same carry and Fixed Dump; prints the payloads weighed on the truck's\n"
-            "scale and the mass-balance error, writes before/after height PNGs.");
+            "scale and the mass-balance error, writes before/after height PNGs. The machine\n"
+            "starts each dig at the target's pre-dig pose (the approach is not simulated).");
   AddArgs(&args);
-  args.Opt("json", "", "write the results as JSON").Opt("png", "", "folder for the height PNGs");
+  args.Opt("json", "", "write the results as JSON")
+      .Opt("png", "", "folder for the height PNGs")
+      .Opt("trace", "",
+           "write a CSV row per control period (tip, pitch, normalized cylinders, fill, cut "
+           "depth and force, command, cylinder load fractions) of both digs")
+      .Bool("block",
+            "instead: the payload study's five-scoop block per method (one reset pile, the five "
+            "catalog targets at X 1.1, no leveling between scoops), each scoop weighed");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
   Setup s(args);
@@ -125,9 +248,11 @@ int Demo(const std::vector<std::string>& argv) {
   const std::uint64_t seed = std::uint64_t(args.GetInt("seed"));
   const mission::DigMethod methods[2] = {mission::DigMethod::kReferenceDig,
                                          mission::DigMethod::kFixedDig};
+  if (args.Has("block")) return Block(s, sim, seed, args);
   DigOutcome out[2];
+  std::string trace = TracingMachine::kHeader;
   for (int k = 0; k < 2; ++k) {
-    out[k] = RunOne(s, sim, methods[k], seed);
+    out[k] = RunOne(s, sim, methods[k], seed, args.Has("trace") ? &trace : nullptr);
     const DigOutcome& o = out[k];
     if (!o.cycle.ok)
       throw std::runtime_error(std::string(mission::DigMethodName(methods[k])) + ": " +
@@ -161,6 +286,10 @@ int Demo(const std::vector<std::string>& argv) {
                            z0 + 0.08);
       std::printf("wrote %s (before | after)\n", path.c_str());
     }
+  }
+  if (args.Has("trace")) {
+    core::WriteFileAtomic(args.Get("trace"), trace);
+    std::printf("wrote %s\n", args.Get("trace").c_str());
   }
   if (args.Has("json")) {
     Json j;

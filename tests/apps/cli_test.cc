@@ -408,3 +408,85 @@ TEST(CliPolicyTest, CorruptedPolicyFileIsAClearErrorNamingTheFile) {
 
 }  // namespace
 }  // namespace autodig::apps::testing
+
+namespace autodig::apps::testing {
+namespace {
+
+// `soil demo` end to end: both digs weighed on the scale, mass exact, the trace shows the
+// bucket filling in the dig and emptying in the dump, and the height PNGs are written.
+TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
+  TempDir dir;
+  const RunResult r = RunCli("soil demo --json " + (dir / "demo.json") + " --trace " +
+                                 (dir / "trace.csv") + " --png " + (dir / "png"),
+                             dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const JsonValue j = ParseJson(Slurp(dir / "demo.json"));
+  const double cap = j["heaped_capacity_kg"].num;
+  EXPECT_NEAR(cap, 7.5, 0.5);  // calibrated: a full heaped scoop of the scaled machine
+  for (const char* m : {"reference_dig", "fixed_dig"}) {
+    const double kg = j[std::string(m) + "_kg"].num;
+    EXPECT_GT(kg, 3.0) << m;
+    EXPECT_LE(kg, cap) << m;
+    // The scale shows the truck's soil rounded to its 0.05-kg division.
+    EXPECT_NEAR(kg, j[m]["truck_kg"].num, 0.025 + 1e-9) << m;
+    EXPECT_NEAR(std::fmod(kg + 1e-9, 0.05), 0.0, 1e-6) << m;
+    EXPECT_EQ(j[m]["mass_balance_error"].num, 0.0) << m;
+    EXPECT_EQ(j[m]["fill_after_dump_kg"].num, 0.0) << m;
+  }
+  EXPECT_EQ(j["mass_balance_error"].num, 0.0);
+  EXPECT_EQ(j["mujoco_warnings"].num, 0.0);
+  EXPECT_EQ(j["fixed_dig"]["stages"].arr.size(), 3u);
+
+  const Csv t = ParseCsv(Slurp(dir / "trace.csv"));
+  ASSERT_GT(t.rows.size(), 100u);
+  const int method = t.Col("method"), phase = t.Col("phase");
+  ASSERT_GE(method, 0);
+  ASSERT_GE(phase, 0);
+  for (const char* m : {"reference_dig", "fixed_dig"}) {
+    double max_fill_dig = 0, max_force = 0, last_fill_dump = -1;
+    for (std::size_t i = 0; i < t.rows.size(); ++i) {
+      if (t.rows[i][method] != m) continue;
+      const std::string& ph = t.rows[i][phase];
+      if (ph == "dig") max_fill_dig = std::max(max_fill_dig, t.Num(i, "fill_kg"));
+      if (ph == "dig") max_force = std::max(max_force, t.Num(i, "cut_force_n"));
+      if (ph == "dump") last_fill_dump = t.Num(i, "fill_kg");
+    }
+    EXPECT_GT(max_fill_dig, 3.0) << m;            // filled while digging
+    EXPECT_GT(max_force, 5.0) << m;               // against the soil's resistance
+    EXPECT_NEAR(last_fill_dump, 0.0, 1e-9) << m;  // and emptied into the truck
+  }
+  for (const char* m : {"reference_dig", "fixed_dig"})
+    EXPECT_GT(fs::file_size(dir / (std::string("png/soil_") + m + ".png")), 1000u) << m;
+}
+
+TEST(CliSoilTest, BlockWeighsFiveScoopsPerMethodOnOnePile) {
+  TempDir dir;
+  const RunResult r = RunCli("soil demo --block --json " + (dir / "block.json"), dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_NE(r.out.find("five-scoop block"), std::string::npos) << r.out;
+  const JsonValue j = ParseJson(Slurp(dir / "block.json"));
+  for (const char* m : {"reference_dig", "fixed_dig"}) {
+    const JsonValue& s = j[std::string(m) + "_block_kg"];
+    ASSERT_EQ(s.arr.size(), 5u) << m;
+    double sum = 0;
+    for (const JsonValue& v : s.arr) {
+      EXPECT_GT(v.num, 1.0) << m;
+      sum += v.num;
+    }
+    EXPECT_NEAR(sum, j[std::string(m) + "_total_kg"].num, 1e-9) << m;
+  }
+  EXPECT_EQ(j["mass_balance_error"].num, 0.0);
+}
+
+TEST(CliSoilTest, BadSoilFileNamesTheFieldAndWritesNothing) {
+  TempDir dir;
+  WriteText(dir / "bad.yaml", "material:\n  density: -3\n");
+  const RunResult r =
+      RunCli("soil demo --soil " + (dir / "bad.yaml") + " --json " + (dir / "out.json"), dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.all().find("density"), std::string::npos) << r.all();
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing

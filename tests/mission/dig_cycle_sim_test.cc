@@ -24,7 +24,7 @@ class DigCycleSimTest : public ::testing::Test {
  protected:
   DigCycleSimTest()
       : machine_(hydraulics::LoadMachineParams(core::AssetPath("machines/training.yaml"))),
-        soil_(soil::LoadSoilParams(core::AssetPath("soil/truck_in_reach.yaml"))),
+        soil_(soil::LoadSoilParams(core::AssetPath("soil/default.yaml"))),
         linkage_(machine_.linkage),
         planner_(planning::DefaultPlannerConfig()),
         ik_(core::Kinematics::Default(), planning::BoundsFromLinkage(linkage_, planner_.ik),

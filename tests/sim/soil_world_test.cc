@@ -217,13 +217,15 @@ TEST_F(SoilSimTest, TheSceneTruckFollowsTheSoilParameters) {
   const int b = mj_name2id(def.model(), mjOBJ_BODY, "scale");
   ASSERT_GE(b, 0);
   EXPECT_NEAR(def.data()->xpos[3 * b + 0], -0.2, 1e-12);
-  EXPECT_NEAR(def.data()->xpos[3 * b + 1], -1.4, 1e-12);
-  const soil::SoilParams near = soil::LoadSoilParams(core::AssetPath("soil/truck_in_reach.yaml"));
+  EXPECT_NEAR(def.data()->xpos[3 * b + 1], -0.85, 1e-12);
+  soil::SoilParams near = soil::DefaultSoilParams();
+  near.truck.center_x = 0.1;
+  near.truck.center_y = -1.2;
   SoilSim moved(SimWorld::Default(), machine_, near);
   EXPECT_NEAR(moved.data()->xpos[3 * b + 0], near.truck.center_x, 1e-12);
   EXPECT_NEAR(moved.data()->xpos[3 * b + 1], near.truck.center_y, 1e-12);
   // The shared world is untouched.
-  EXPECT_NEAR(SimWorld::Default()->model()->body_pos[3 * b + 1], -1.4, 1e-12);
+  EXPECT_NEAR(SimWorld::Default()->model()->body_pos[3 * b + 1], -0.85, 1e-12);
 }
 
 TEST_F(SoilSimTest, MismatchedGridOrPayloadIsRefused) {
