@@ -102,6 +102,7 @@ class TracingMachine : public core::Machine {
     *csv_ += row;
   }
   double control_period_s() const override { return sim_->machine().control_period_s(); }
+  std::uint32_t last_command_seq() const override { return sim_->machine().last_command_seq(); }
 
   static constexpr const char* kHeader =
       "method,phase,t_s,tip_x,tip_y,tip_z,pitch_deg,boom_n,stick_n,bucket_n,fill_kg,"

@@ -61,6 +61,7 @@ class FakeMachine : public core::Machine {
     t_ += period_;
   }
   double control_period_s() const override { return period_; }
+  std::uint32_t last_command_seq() const override { return std::uint32_t(log.size()); }
   double time() const { return t_; }
 
  private:

@@ -3,6 +3,7 @@
 // only this.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "autodig/core/state.h"
@@ -33,6 +34,11 @@ class Machine {
 
   // Control period [s] (0.05 s at 20 Hz on the real machine).
   virtual double control_period_s() const = 0;
+
+  // The command_seq this implementation gave the last command it sent (a mode claim
+  // included); 0 before the first. A command is acknowledged once MachineState::command_rx_seq
+  // reaches it (handoff timing and zero confirmation, STM32-LINK.md).
+  virtual std::uint32_t last_command_seq() const = 0;
 };
 
 }  // namespace autodig::core

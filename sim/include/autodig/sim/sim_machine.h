@@ -94,6 +94,7 @@ class SimMachine : public core::Machine {
   const hydraulics::MachineParams& params() const { return params_; }
   const hydraulics::Linkage& linkage() const { return linkage_; }
   const SimTruth& truth() const { return truth_; }
+  std::uint32_t last_command_seq() const override { return seq_; }
   const mjModel* model() const { return model_; }
   mjData* data() { return data_.get(); }
   const mjData* data() const { return data_.get(); }
