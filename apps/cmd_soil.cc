@@ -68,7 +68,18 @@ class TracingMachine : public core::Machine {
   TracingMachine(sim::SoilSim* sim, const hydraulics::Linkage& linkage, std::string* csv,
                  const std::string& method)
       : sim_(sim), linkage_(linkage), csv_(csv), method_(method) {}
-  void set_phase(const std::string& p) { phase_ = p; }
+  void set_phase(const std::string& p) {
+    phase_ = p;
+    if (p == "dig") {
+      core::MachineState s;
+      sim_->machine().Read(&s);
+      dig_start_s_ = s.stamp_s;
+    }
+  }
+  // Tooth tip after each control period of the dig phase (machine clock, tip), and the clock
+  // when the dig began.
+  const std::vector<std::pair<double, Eigen::Vector3d>>& dig_tips() const { return dig_tips_; }
+  double dig_start_s() const { return dig_start_s_; }
   bool Activate(core::CommandMode mode, std::string* why) override {
     return sim_->machine().Activate(mode, why);
   }
@@ -81,9 +92,10 @@ class TracingMachine : public core::Machine {
   }
   void Cycle() override {
     sim_->machine().Cycle();
-    if (!csv_) return;
     core::MachineState s;
     sim_->machine().Read(&s);
+    if (phase_ == "dig") dig_tips_.push_back({s.stamp_s, s.tip_pos_m});
+    if (!csv_) return;
     const soil::SoilStepResult& r = sim_->last_step();
     const core::AxisArray lf = sim_->machine().truth().load_fraction;
     const double f = std::sqrt(r.cut_force[0] * r.cut_force[0] + r.cut_force[1] * r.cut_force[1] +
@@ -115,12 +127,18 @@ class TracingMachine : public core::Machine {
   std::string* csv_;
   std::string method_, phase_;
   core::Command last_{};
+  std::vector<std::pair<double, Eigen::Vector3d>> dig_tips_;
+  double dig_start_s_ = 0;
 };
 
 struct DigOutcome {
   mission::DigCycleResult cycle;
   double fill_after_dig = 0, fill_before_dump = 0, fill_after_dump = 0;
   double truck = 0, scale = 0, mass_balance_error = 0, surface_drop = 0;
+  // Deepest the teeth went below the pile's surface before the dig (at the tip's cell) [m], and
+  // for Fixed Dig the teeth's height above that surface when the entry stage ended [m] (what
+  // the absolute set-points make of this pile; NaN for the reference dig).
+  double max_tooth_depth = 0, entry_tip_above_surface = std::nan("");
   std::vector<float> before, after;
   double wall_s = 0;
 };
@@ -158,6 +176,25 @@ DigOutcome RunOne(Setup& s, sim::SoilSim& sim, mission::DigMethod method, std::u
   for (std::size_t i = 0; i < o.before.size(); ++i)
     drop = std::max(drop, double(o.before[i] - o.after[i]));
   o.surface_drop = drop;
+  const soil::TerrainGrid& grid = sim.soil().terrain();
+  auto surface_before = [&](const Eigen::Vector3d& tip) {
+    int ix, iy;
+    if (!grid.CellOf(tip.x(), tip.y(), &ix, &iy)) return std::nan("");
+    return double(o.before[std::size_t(grid.Index(ix, iy))]);
+  };
+  for (const auto& [t, tip] : machine.dig_tips()) {
+    const double d = surface_before(tip) - tip.z();
+    if (std::isfinite(d)) o.max_tooth_depth = std::max(o.max_tooth_depth, d);
+  }
+  if (method == mission::DigMethod::kFixedDig && !o.cycle.dig_stages.empty() &&
+      !machine.dig_tips().empty()) {
+    const double t_end = machine.dig_start_s() + o.cycle.dig_stages.front().duration_s;
+    const auto& tips = machine.dig_tips();
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < tips.size(); ++i)
+      if (std::abs(tips[i].first - t_end) < std::abs(tips[best].first - t_end)) best = i;
+    o.entry_tip_above_surface = tips[best].second.z() - surface_before(tips[best].second);
+  }
   return o;
 }
 
@@ -260,11 +297,15 @@ int Demo(const std::vector<std::string>& argv) {
                                o.cycle.error);
     std::printf(
         "%-14s scale %6.2f kg | fill after dig %.3f kg, before dump %.3f kg, left %.3f kg | "
-        "truck %.3f kg | dig %.1f s, carry %.1f s, dump %.1f s | deepest cut %.3f m | "
-        "mass balance error %.2e | %.2f s wall\n",
+        "truck %.3f kg | dig %.1f s, carry %.1f s, dump %.1f s | teeth down to %.3f m below the "
+        "surface, deepest cut %.3f m | mass balance error %.2e | %.2f s wall\n",
         mission::DigMethodName(methods[k]), o.scale, o.fill_after_dig, o.fill_before_dump,
-        o.fill_after_dump, o.truck, o.cycle.dig_s, o.cycle.carry_s, o.cycle.dump_s, o.surface_drop,
-        o.mass_balance_error, o.wall_s);
+        o.fill_after_dump, o.truck, o.cycle.dig_s, o.cycle.carry_s, o.cycle.dump_s,
+        o.max_tooth_depth, o.surface_drop, o.mass_balance_error, o.wall_s);
+    if (std::isfinite(o.entry_tip_above_surface))
+      std::printf("    entry set-point leaves the teeth %.3f m %s the surface\n",
+                  std::abs(o.entry_tip_above_surface),
+                  o.entry_tip_above_surface >= 0 ? "above" : "below");
     for (const auto& st : o.cycle.dig_stages)
       std::printf("    stage %-6s %5.2f s%s\n", st.name.c_str(), st.duration_s,
                   st.timed_out ? " (timed out)" : "");
@@ -317,6 +358,8 @@ int Demo(const std::vector<std::string>& argv) {
           .Num("carry_s", o.cycle.carry_s)
           .Num("dump_s", o.cycle.dump_s)
           .Num("deepest_cut_m", o.surface_drop)
+          .Num("max_tooth_depth_m", o.max_tooth_depth)
+          .Num("entry_tip_above_surface_m", o.entry_tip_above_surface)
           .Num("mass_balance_error", o.mass_balance_error)
           .Int("follower_timeouts", o.cycle.follower_timeouts);
       j.BeginArray("stages");

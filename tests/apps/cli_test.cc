@@ -436,6 +436,12 @@ TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
   EXPECT_EQ(j["mass_balance_error"].num, 0.0);
   EXPECT_EQ(j["mujoco_warnings"].num, 0.0);
   EXPECT_EQ(j["fixed_dig"]["stages"].arr.size(), 3u);
+  // Both digs cut into the pile; the Fixed Dig's entry height is reported against the surface.
+  for (const char* m : {"reference_dig", "fixed_dig"})
+    EXPECT_GT(j[m]["max_tooth_depth_m"].num, 0.03) << m;
+  ASSERT_EQ(j["fixed_dig"]["entry_tip_above_surface_m"].type, JsonValue::kNumber);
+  EXPECT_LT(std::abs(j["fixed_dig"]["entry_tip_above_surface_m"].num), 0.2);
+  EXPECT_EQ(j["reference_dig"]["entry_tip_above_surface_m"].type, JsonValue::kNull);
 
   const Csv t = ParseCsv(Slurp(dir / "trace.csv"));
   ASSERT_GT(t.rows.size(), 100u);
