@@ -309,6 +309,10 @@ int Demo(const std::vector<std::string>& argv) {
     for (const auto& st : o.cycle.dig_stages)
       std::printf("    stage %-6s %5.2f s%s\n", st.name.c_str(), st.duration_s,
                   st.timed_out ? " (timed out)" : "");
+    for (const auto& h : o.cycle.handoffs)
+      if (!h.from.empty() && !h.to.empty())
+        std::printf("    handoff %s -> %s: %.3f s (terminal-zero ack to first-nonzero ack)\n",
+                    h.from.c_str(), h.to.c_str(), h.handoff_s());
   }
   const double mbe = std::max(out[0].mass_balance_error, out[1].mass_balance_error);
   const long warnings = sim::MujocoWarningCount();
@@ -368,6 +372,15 @@ int Demo(const std::vector<std::string>& argv) {
             .Str("name", st.name)
             .Num("duration_s", st.duration_s)
             .Bool("timed_out", st.timed_out)
+            .End();
+      j.EndArray();
+      j.BeginArray("handoffs");
+      for (const auto& h : o.cycle.handoffs)
+        j.BeginObject()
+            .Str("from", h.from)
+            .Str("to", h.to)
+            .Bool("ok", h.ok)
+            .Num("handoff_s", h.handoff_s())
             .End();
       j.EndArray().End();
     }

@@ -18,6 +18,7 @@ struct Outcome {
   double truck_before_dump = 0, fill_before_dump = 0, fill_after_dump = 0, truck_after_dump = 0;
   double scale = 0, mass_balance_error = 0, deepest_cut = 0;
   double cut_x = 0, cut_y = 0;  // where the surface dropped most
+  double period = 0;            // control period of the machine [s]
 };
 
 class DigCycleSimTest : public ::testing::Test {
@@ -51,6 +52,7 @@ class DigCycleSimTest : public ::testing::Test {
     EXPECT_TRUE(pre.ok) << pre.reason;
     sim.machine().ResetJoints(pre.q);
     Outcome o;
+    o.period = sim.machine().control_period_s();
     o.cycle =
         RunDigCycle(&sim.machine(), method, cfg_, machine_, ik_, target_, zs,
                     [&](const std::string& phase, bool begin) {
@@ -111,6 +113,34 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg) {
   const double yaw_cut = std::atan2(o.cut_y - axis.y(), o.cut_x - axis.x());
   EXPECT_LT(std::abs(yaw_cut - yaw_target) * r_cut, 0.125 + 0.025);
   EXPECT_GT(r_cut, 0.6);
+  // Every phase change went through the motion interface as a handoff: the dig owner's claim
+  // (the machine was inactive: no terminal zero), dig -> carry, carry -> dump, the dump's
+  // release.
+  const auto& h = o.cycle.handoffs;
+  ASSERT_EQ(h.size(), 4u);
+  for (const HandoffReport& r : h) EXPECT_TRUE(r.ok) << r.to << ": " << r.error;
+  EXPECT_FALSE(h[0].terminal_zero);
+  EXPECT_TRUE(std::isfinite(h[0].claim_ack.machine_s));
+  EXPECT_EQ(h[1].from, h[0].to);
+  EXPECT_EQ(h[1].to, "carry");
+  EXPECT_EQ(h[2].from, "carry");
+  EXPECT_EQ(h[2].to, "fixed_dump");
+  EXPECT_EQ(h[3].from, "fixed_dump");
+  EXPECT_TRUE(h[3].to.empty());
+  EXPECT_TRUE(h[3].zero_ack.seen());
+  for (int i : {1, 2}) {
+    SCOPED_TRACE(h[i].to);
+    ASSERT_TRUE(h[i].complete());
+    // SimMachine acknowledges a command in the period it is written: terminal zero, claim and
+    // first nonzero take one period each, so a handoff is two periods plus any zeros the new
+    // owner sends first (measured: 0.10 s for both).
+    EXPECT_TRUE(std::isfinite(h[i].handoff_s()));
+    EXPECT_GE(h[i].handoff_s(), 2 * o.period - 1e-9);
+    EXPECT_LT(h[i].handoff_s(), 0.5);
+    EXPECT_NEAR(h[i].claim_ack.machine_s - h[i].zero_ack.machine_s, o.period, 1e-9);
+    EXPECT_TRUE(std::isfinite(h[i].handoff_monotonic_s()));
+    EXPECT_GE(h[i].handoff_monotonic_s(), 0.0);
+  }
 }
 
 TEST_F(DigCycleSimTest, ReferenceDigFillsTheBucketAndTheScaleWeighsIt) {

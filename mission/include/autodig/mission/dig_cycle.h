@@ -9,6 +9,7 @@
 
 #include "autodig/hydraulics/machine_params.h"
 #include "autodig/mission/fixed_dig.h"
+#include "autodig/mission/motion_interface.h"
 #include "autodig/mission/reference_dig.h"
 
 namespace autodig::mission {
@@ -22,6 +23,7 @@ struct DigCycleConfig {
   FollowerConfig follower;
   CarryConfig carry;
   FixedDumpConfig fixed_dump;
+  MotionInterfaceConfig motion;
 
   template <class A>
   void Serialize(A* a) {
@@ -30,6 +32,7 @@ struct DigCycleConfig {
     a->Visit("follower", &follower);
     a->Visit("carry", &carry);
     a->Visit("fixed_dump", &fixed_dump);
+    a->Visit("motion", &motion);
   }
 };
 
@@ -39,6 +42,10 @@ struct DigCycleResult {
   double dig_s = 0, carry_s = 0, dump_s = 0;  // machine-clock durations [s]
   std::vector<StageReport> dig_stages;        // Fixed Dig only
   int follower_timeouts = 0;                  // reference dig + carry waypoints given up
+  // Every transfer of command authority, in order: to the dig owner ("fixed_dig" or
+  // "reference_dig"), dig -> "carry", carry -> "fixed_dump", and the dump's release (`to`
+  // empty). The first has no terminal zero when the machine was not active before.
+  std::vector<HandoffReport> handoffs;
 };
 
 // Phases are "dig", "carry", "dump"; `on_phase(name, begin)` is called before (begin = true)
@@ -46,8 +53,15 @@ struct DigCycleResult {
 using PhaseCallback = std::function<void(const std::string& phase, bool begin)>;
 
 // `target_xy` and `surface_z` place the reference dig (Fixed Dig ignores them: its set-points
-// are absolute).
+// are absolute). Every phase runs through one MotionInterface (config.motion, the steady clock),
+// so every phase change is a handoff; a failed one ends the cycle with the machine in safe zero.
 DigCycleResult RunDigCycle(core::Machine* machine, DigMethod method, const DigCycleConfig& config,
+                           const hydraulics::MachineParams& machine_params,
+                           const planning::IkSolver& ik, const Eigen::Vector2d& target_xy,
+                           double surface_z, const PhaseCallback& on_phase = {});
+// The same through the caller's interface (its machine, clock and config; authority carried
+// over from earlier stages is handed off like any other). config.motion is not used.
+DigCycleResult RunDigCycle(MotionInterface* motion, DigMethod method, const DigCycleConfig& config,
                            const hydraulics::MachineParams& machine_params,
                            const planning::IkSolver& ik, const Eigen::Vector2d& target_xy,
                            double surface_z, const PhaseCallback& on_phase = {});
