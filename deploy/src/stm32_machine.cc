@@ -1,0 +1,347 @@
+#include "autodig/deploy/stm32_machine.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace autodig::deploy {
+namespace {
+
+using core::kNumAxes;
+using core::kNumCylinders;
+
+bool SeqReached(std::uint32_t rx, std::uint32_t seq) {
+  return static_cast<std::int32_t>(rx - seq) >= 0;
+}
+
+const char* ModeName(core::CommandMode m) {
+  return m == core::CommandMode::kNormalized ? "manual" : "velocity";
+}
+
+std::uint32_t WireMode(core::CommandMode m) { return m == core::CommandMode::kNormalized ? 1 : 2; }
+
+std::string Hex(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%x", v);
+  return b;
+}
+
+constexpr std::size_t kMaxSentKept = 4096;
+
+}  // namespace
+
+double Stm32Machine::Now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+Stm32Machine::Stm32Machine(Fd link, hydraulics::MachineParams params, Stm32MachineConfig config,
+                           const core::Kinematics& kinematics)
+    : link_(std::move(link)),
+      params_(std::move(params)),
+      linkage_(params_.linkage),
+      config_(config),
+      kin_(kinematics),
+      reader_(link_.get()) {
+  if (!link_.valid()) throw std::invalid_argument("Stm32Machine: the link fd is not open");
+  auto positive = [](double v, const char* field) {
+    if (!(v > 0.0 && v <= 10.0))
+      throw std::invalid_argument(std::string("Stm32Machine config: ") + field +
+                                  ": expected a time in (0, 10] s");
+  };
+  positive(config_.control_period_s, "control_period_s");
+  positive(config_.row_timeout_s, "row_timeout_s");
+  positive(config_.claim_timeout_s, "claim_timeout_s");
+  positive(config_.max_sensor_age_s, "max_sensor_age_s");
+  positive(config_.write_timeout_s, "write_timeout_s");
+}
+
+std::optional<double> Stm32Machine::SentTime(std::uint32_t seq) const {
+  for (const Sent& s : sent_)
+    if (s.seq == seq) return s.sent_s;
+  return std::nullopt;
+}
+
+std::optional<double> Stm32Machine::AckTime(std::uint32_t seq) const {
+  for (const Sent& s : sent_)
+    if (s.seq == seq) return s.ack_s;
+  return std::nullopt;
+}
+
+void Stm32Machine::Fault(const std::string& why) {
+  if (!fault_.empty()) return;  // the first cause is the one reported
+  fault_ = why;
+  StopMotion();
+  lifecycle_ = core::Lifecycle::kSafeZero;
+  state_.lifecycle = lifecycle_;
+  state_.fault_flags |= kDeployFaultFlag;
+}
+
+void Stm32Machine::StopMotion() {
+  if (lifecycle_ != core::Lifecycle::kActive) return;
+  lifecycle_ = core::Lifecycle::kSafeZero;  // before sending: no recursion through Fault
+  std::string error;
+  if (!Send(mode_, {0, 0, 0, 0}, &error)) Fault("link: cannot send the stopping zero: " + error);
+}
+
+bool Stm32Machine::Send(core::CommandMode mode, const core::AxisArray& value, std::string* error) {
+  WireCommand wc;
+  wc.mode = mode;
+  wc.value = value;
+  wc.seq = ++seq_;
+  const double now = Now();
+  wc.source_stamp_ms =
+      static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(now * 1e3)) & 0xffffffffu);
+  const std::string line = EncodeCommand(wc) + "\n";
+  sent_.push_back(Sent{wc.seq, now, std::nullopt});
+  if (sent_.size() > kMaxSentKept) sent_.pop_front();
+  return WriteAll(link_.get(), line, config_.write_timeout_s, error);
+}
+
+bool Stm32Machine::Pump(double timeout_s) {
+  const double deadline = Now() + std::max(0.0, timeout_s);
+  const std::uint64_t rows_before = rows_;
+  std::string line;
+  for (;;) {
+    const double left = rows_ > rows_before ? 0.0 : std::max(0.0, deadline - Now());
+    const LineReader::Result r = reader_.ReadLine(&line, left);
+    const double now = Now();
+    switch (r) {
+      case LineReader::Result::kLine:
+        HandleLine(line, now);
+        continue;
+      case LineReader::Result::kOverflow:
+        ++bad_lines_;
+        if (rows_ > 0) Fault("telemetry: a line longer than 4096 bytes (link corrupt?)");
+        continue;
+      case LineReader::Result::kTimeout:
+        break;
+      case LineReader::Result::kClosed:
+        Fault("link: the serial port closed (hang-up)");
+        break;
+      case LineReader::Result::kError:
+        Fault("link: " + reader_.error());
+        break;
+    }
+    return rows_ > rows_before;
+  }
+}
+
+void Stm32Machine::HandleLine(const std::string& line, double now_s) {
+  if (line.empty()) return;
+  if (line.rfind("schema_version", 0) == 0) {
+    if (std::string why = CheckTelemetryHeader(line); !why.empty()) Fault(why);
+    return;
+  }
+  std::string error;
+  std::optional<TelemetryRow> row = ParseTelemetry(line, &error);
+  if (!row) {
+    ++bad_lines_;
+    // Before the first valid row a bad line is the tail of one cut by opening the port.
+    if (rows_ > 0) Fault("telemetry row did not parse: " + error);
+    return;
+  }
+  HandleRow(*row, now_s);
+}
+
+void Stm32Machine::HandleRow(const TelemetryRow& row, double now_s) {
+  if (rows_ == 0 && seq_ == 0) {
+    // Continue numbering above what the controller last accepted (a previous session's), or
+    // its stale-sequence check would reject every command of this session.
+    seq_ = row.command_rx_seq;
+  }
+  ++rows_;
+  last_row_ = row;
+  last_row_time_s_ = now_s;
+  for (Sent& s : sent_)
+    if (!s.ack_s && SeqReached(row.command_rx_seq, s.seq)) s.ack_s = now_s;
+
+  // Sensor freshness on the STM32's own clock.
+  if (!have_sensor_ || row.sensor_seq != sensor_seq_) {
+    if (have_sensor_ && static_cast<std::int32_t>(row.sensor_seq - sensor_seq_) < 0)
+      Fault("telemetry: sensor_seq went backwards (" + std::to_string(sensor_seq_) + " -> " +
+            std::to_string(row.sensor_seq) + ")");
+    sensor_seq_ = row.sensor_seq;
+    sensor_changed_ms_ = row.control_stamp_ms;
+    have_sensor_ = true;
+  } else if ((row.control_stamp_ms - sensor_changed_ms_) * 1e-3 > config_.max_sensor_age_s) {
+    Fault("stale sensors: sensor_seq " + std::to_string(row.sensor_seq) + " unchanged for " +
+          std::to_string(row.control_stamp_ms - sensor_changed_ms_) + " ms (limit " +
+          std::to_string(std::lround(config_.max_sensor_age_s * 1e3)) + " ms)");
+  }
+  if (row.estop) Fault("estop is pressed (estop=1)");
+  if (row.fault_flags) Fault("the controller reports fault_flags " + Hex(row.fault_flags));
+  if (row.control_mode < 1 || row.control_mode > 3) {
+    Fault("telemetry: control_mode " + std::to_string(row.control_mode) + " is not 1, 2 or 3");
+  } else if (claim_sent_ && row.control_mode != 3 && row.control_mode != WireMode(mode_) &&
+             !(claiming_from_ && row.control_mode == WireMode(*claiming_from_))) {
+    Fault("unexpected control_mode " + std::to_string(row.control_mode) + " (this side claimed " +
+          ModeName(mode_) + " mode " + std::to_string(WireMode(mode_)) + ")");
+  }
+  // The controller left the claimed mode (watchdog, rejection): hold until the next claim.
+  if (lifecycle_ == core::Lifecycle::kActive && row.control_mode == 3)
+    lifecycle_ = core::Lifecycle::kSafeZero;
+  UpdateState(row);
+}
+
+void Stm32Machine::UpdateState(const TelemetryRow& row) {
+  core::MachineState& s = state_;
+  for (std::size_t a = 0; a < kNumCylinders; ++a) {
+    s.cyl_pos_m[a] = core::MmToM(row.pos_mm[a]);
+    s.cyl_vel_mps[a] = core::MmToM(row.vel_mmps[a]);
+    s.joint_rad[a] = linkage_.JointFromCylinder(core::Axis(a), s.cyl_pos_m[a]);
+  }
+  s.swing_rad = core::DegToRad(row.swing_angle_deg);
+  s.swing_rate_radps = core::DegToRad(row.swing_vel_degps);
+  const core::FkResult fk = kin_.Fk({s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad});
+  // Sensors refresh at 10 Hz and rows come at 20 Hz: difference successive sensor samples
+  // (their STM32 stamps) rather than rows, which would alternate between 0 and twice the rate.
+  const bool new_sample = !have_prev_sample_ || row.sensor_stamp_ms != prev_sample_ms_;
+  if (new_sample) {
+    const double dt = (row.sensor_stamp_ms - prev_sample_ms_) * 1e-3;
+    if (have_prev_sample_ && dt > 0) {
+      s.tip_vel_mps = (fk.tip - prev_tip_) / dt;
+      s.bucket_pitch_rate_radps = core::AngleDiff(fk.pitch, prev_pitch_) / dt;
+    } else {
+      s.tip_vel_mps.setZero();
+      s.bucket_pitch_rate_radps = 0.0;
+    }
+    prev_tip_ = fk.tip;
+    prev_pitch_ = fk.pitch;
+    prev_sample_ms_ = row.sensor_stamp_ms;
+    have_prev_sample_ = true;
+  }
+  s.tip_pos_m = fk.tip;
+  s.bucket_pitch_rad = fk.pitch;
+  s.stamp_s = row.sensor_stamp_ms * 1e-3;
+  s.lifecycle = lifecycle_;
+  s.mode = row.control_mode == 1   ? core::CommandMode::kNormalized
+           : row.control_mode == 2 ? core::CommandMode::kVelocity
+                                   : mode_;
+  s.command_rx_seq = row.command_rx_seq;
+  s.command_timed_out = row.command_timed_out != 0;
+  s.fault_flags = row.fault_flags | (faulted() ? kDeployFaultFlag : 0u);
+  state_valid_ = true;
+}
+
+bool Stm32Machine::WaitRow(double timeout_s) { return Pump(timeout_s); }
+
+bool Stm32Machine::Read(core::MachineState* state) {
+  Pump(0.0);
+  if (!state_valid_) return false;
+  state_.lifecycle = lifecycle_;
+  *state = state_;
+  return true;
+}
+
+void Stm32Machine::Cycle() {
+  if (!Pump(config_.row_timeout_s))
+    Fault("no telemetry row for " + std::to_string(std::lround(config_.row_timeout_s * 1e3)) +
+          " ms");
+}
+
+bool Stm32Machine::Activate(core::CommandMode mode, std::string* why) {
+  auto refuse = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  Pump(0.0);
+  if (faulted()) return refuse("a fault is latched: " + fault_);
+  if (!last_row_ && !Pump(config_.claim_timeout_s))
+    return refuse("no telemetry from the STM32 within " +
+                  std::to_string(std::lround(config_.claim_timeout_s * 1e3)) + " ms");
+  if (faulted()) return refuse("a fault is latched: " + fault_);
+  claiming_from_ = claim_sent_ ? std::optional<core::CommandMode>(mode_) : std::nullopt;
+  mode_ = mode;
+  claim_sent_ = true;
+  lifecycle_ = core::Lifecycle::kInactive;
+  std::string error;
+  if (!Send(mode, {0, 0, 0, 0}, &error)) {
+    Fault("link: cannot send the mode claim: " + error);
+    return refuse(fault_);
+  }
+  const std::uint32_t seq = seq_;
+  const double deadline = Now() + config_.claim_timeout_s;
+  for (;;) {
+    const double left = deadline - Now();
+    Pump(std::max(0.0, left));
+    if (faulted())
+      return refuse("fault while claiming " + std::string(ModeName(mode)) + " mode: " + fault_);
+    if (last_row_ && last_row_->control_mode == WireMode(mode) &&
+        SeqReached(last_row_->command_rx_seq, seq)) {
+      lifecycle_ = core::Lifecycle::kActive;
+      claiming_from_.reset();
+      state_.lifecycle = lifecycle_;
+      return true;
+    }
+    if (left <= 0) break;
+  }
+  claiming_from_.reset();
+  return refuse(std::string(ModeName(mode)) + " mode claim (command_seq " + std::to_string(seq) +
+                ") not acknowledged within " +
+                std::to_string(std::lround(config_.claim_timeout_s * 1e3)) + " ms (last row: " +
+                (last_row_ ? "control_mode " + std::to_string(last_row_->control_mode) +
+                                 ", command_rx_seq " + std::to_string(last_row_->command_rx_seq)
+                           : std::string("none")) +
+                ")");
+}
+
+void Stm32Machine::Deactivate() {
+  StopMotion();
+  lifecycle_ = core::Lifecycle::kInactive;
+  state_.lifecycle = lifecycle_;
+}
+
+void Stm32Machine::SafeZero() {
+  StopMotion();
+  lifecycle_ = core::Lifecycle::kSafeZero;
+  state_.lifecycle = lifecycle_;
+}
+
+bool Stm32Machine::Write(const core::Command& command) {
+  write_error_.clear();
+  auto refuse = [&](std::string w) {
+    write_error_ = std::move(w);
+    return false;
+  };
+  if (faulted()) return refuse("a fault is latched: " + fault_);
+  for (std::size_t a = 0; a < kNumAxes; ++a)
+    if (!std::isfinite(command.value[a])) {
+      const bool was_active = lifecycle_ == core::Lifecycle::kActive;
+      SafeZero();  // sends zero of the active mode, then silence
+      return refuse(std::string("non-finite ") + std::string(core::kAxisNames[a]) +
+                    " value: " + (was_active ? "sent zero, safe zero" : "refused"));
+    }
+  if (lifecycle_ != core::Lifecycle::kActive)
+    return refuse(
+        std::string("not active (") +
+        (lifecycle_ == core::Lifecycle::kInactive ? "no acknowledged mode claim" : "safe zero") +
+        "): Activate() first");
+  if (command.mode != mode_) {
+    if (command.IsZero())
+      return refuse(std::string("a ") + ModeName(command.mode) + " zero while " + ModeName(mode_) +
+                    " mode is claimed: change modes with Activate()");
+    SafeZero();
+    return refuse(std::string("a nonzero ") + ModeName(command.mode) + " command while " +
+                  ModeName(mode_) + " mode is claimed: sent zero, safe zero");
+  }
+  core::AxisArray v = command.value;
+  for (std::size_t a = 0; a < kNumAxes; ++a) {
+    if (mode_ == core::CommandMode::kNormalized) {
+      v[a] = std::clamp(v[a], -1.0, 1.0);
+    } else {
+      const auto& ax = params_.hydraulics.axis[a];
+      v[a] = std::clamp(v[a], -ax.negative.speed_limit, ax.positive.speed_limit);
+    }
+    v[a] = WireRound(v[a]);
+  }
+  std::string error;
+  if (!Send(mode_, v, &error)) {
+    Fault("link: cannot send a command: " + error);
+    return refuse(fault_);
+  }
+  return true;
+}
+
+}  // namespace autodig::deploy
