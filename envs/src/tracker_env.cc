@@ -7,6 +7,7 @@
 
 #include "autodig/core/config.h"
 #include "autodig/core/files.h"
+#include "autodig/mission/tracker_motion.h"
 #include "autodig/planning/waypoints.h"
 
 namespace autodig::envs {
@@ -19,32 +20,6 @@ using core::kSwing;
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-policy::TrackerObsConfig ObsConfigFor(const hydraulics::MachineParams& p) {
-  policy::TrackerObsConfig c;
-  c.stroke_min = {p.linkage.boom.stroke_min_m, p.linkage.stick.stroke_min_m,
-                  p.linkage.bucket.stroke_min_m};
-  c.stroke_max = {p.linkage.boom.stroke_max_m, p.linkage.stick.stroke_max_m,
-                  p.linkage.bucket.stroke_max_m};
-  for (std::size_t a = 0; a < core::kNumAxes; ++a) {
-    const auto& ax = p.hydraulics.axis[a];
-    // Rate frame: a positive rate is a positive command except for the bucket.
-    const bool flip = hydraulics::kCommandToRate[a] < 0;
-    c.rate_limit_pos[a] = flip ? ax.negative.speed_limit : ax.positive.speed_limit;
-    c.rate_limit_neg[a] = flip ? ax.positive.speed_limit : ax.negative.speed_limit;
-  }
-  return c;
-}
-
-policy::ActionFilterConfig FilterConfigFor(const hydraulics::MachineParams& p, double smoothing) {
-  policy::ActionFilterConfig c;
-  c.smoothing = smoothing;
-  for (std::size_t a = 0; a < core::kNumAxes; ++a) {
-    c.speed_limit_pos[a] = p.hydraulics.axis[a].positive.speed_limit;
-    c.speed_limit_neg[a] = p.hydraulics.axis[a].negative.speed_limit;
-  }
-  return c;
 }
 
 hydraulics::MachineParams Randomize(const hydraulics::MachineParams& nominal,
@@ -79,8 +54,8 @@ TrackerEnv::TrackerEnv(std::shared_ptr<const sim::SimWorld> world,
     : cfg_(cfg),
       nominal_(params),
       machine_(std::make_unique<sim::SimMachine>(world, params, cfg.sim)),
-      obs_cfg_(ObsConfigFor(params)),
-      filter_(FilterConfigFor(params, cfg.action_smoothing)) {
+      obs_cfg_(mission::TrackerObsConfigFor(params)),
+      filter_(mission::TrackerFilterConfigFor(params, cfg.action_smoothing)) {
   max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.sim.control_period_s)));
   dz_pos_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, true);
   dz_neg_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, false);
