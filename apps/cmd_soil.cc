@@ -20,6 +20,7 @@
 #include "autodig/soil/heightmap_image.h"
 #include "cli.h"
 #include "json.h"
+#include "site.h"
 
 namespace autodig::apps {
 namespace {
@@ -51,13 +52,8 @@ struct Setup {
            planner.ik) {
     const auto t = args.GetAll("target");
     target = {std::stod(t[0]), std::stod(t[1])};
-    // Dump pose: the bucket pivot a little beyond the bed centre (the load pours over the teeth,
-    // on the machine side of the pivot), low enough that the curl holds the carrying pitch.
-    const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
-    const Eigen::Vector2d c(soil.truck.center_x, soil.truck.center_y);
-    const Eigen::Vector2d u = (c - axis).normalized();
-    const Eigen::Vector2d p = c + args.GetDouble("dump-offset") * u;
-    cycle.carry.dump_pivot_xyz = {p.x(), p.y(), soil.truck.rim_z + args.GetDouble("dump-height")};
+    cycle.carry.dump_pivot_xyz =
+        DumpPivotOverTruck(soil, args.GetDouble("dump-offset"), args.GetDouble("dump-height"));
   }
 };
 

@@ -3,5 +3,5 @@
 # MotionInterface they all command through. No MuJoCo here: deployment links it.
 autodig_add_library(mission
   SOURCES src/setpoint_routine.cc src/fixed_dig.cc src/waypoint_follower.cc src/reference_dig.cc
-          src/dig_cycle.cc src/motion_interface.cc src/tracker_motion.cc
-  DEPS autodig::core autodig::hydraulics autodig::planning autodig::policy)
+          src/dig_cycle.cc src/motion_interface.cc src/tracker_motion.cc src/scheduler.cc
+  DEPS autodig::core autodig::hydraulics autodig::planning autodig::policy autodig::perception)

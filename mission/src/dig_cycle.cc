@@ -26,13 +26,84 @@ DigCycleResult RunDigCycle(core::Machine* machine, DigMethod method, const DigCy
   return RunDigCycle(&motion, method, c, machine_params, ik, target_xy, surface_z, on_phase);
 }
 
+PhaseRun RunDigPhase(MotionInterface* motion, DigMethod method, const DigCycleConfig& c,
+                     const hydraulics::MachineParams& machine_params, const planning::IkSolver& ik,
+                     const Eigen::Vector2d& target_xy, double surface_z) {
+  PhaseRun out;
+  const hydraulics::Linkage linkage(machine_params.linkage);
+  if (method == DigMethod::kFixedDig) {
+    SetpointRoutine dig = MakeFixedDig(c.fixed_dig, linkage);
+    const LoopRun r =
+        RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kNormalized, &dig,
+                     kRoutineCycles, "cycle cap reached before the routine finished");
+    out.duration_s = r.duration_s;
+    out.stages = dig.reports();
+    out.ok = r.ok;
+    if (!r.ok) out.error = "fixed dig: " + r.error;
+    return out;
+  }
+  const PlannedPath plan =
+      PlanReferenceDig(c.reference_dig, ik, linkage, target_xy, surface_z, JointsOf(motion));
+  if (!plan.ok) {
+    out.error = "reference dig plan: " + plan.error;
+    return out;
+  }
+  WaypointFollower f(plan.waypoints, c.follower, planning::AxisLimitsFromParams(machine_params));
+  const LoopRun r = RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kVelocity, &f,
+                                 kFollowerCycles, "cycle cap reached before the last waypoint");
+  out.duration_s = r.duration_s;
+  out.follower_timeouts = f.timeouts();
+  out.ok = r.ok;
+  if (!r.ok) out.error = "reference dig: " + r.error;
+  return out;
+}
+
+PhaseRun RunCarryPhase(MotionInterface* motion, const DigCycleConfig& c,
+                       const hydraulics::MachineParams& machine_params,
+                       const planning::IkSolver& ik) {
+  PhaseRun out;
+  const hydraulics::Linkage linkage(machine_params.linkage);
+  const PlannedPath plan = PlanCarry(c.carry, ik, linkage, JointsOf(motion));
+  if (!plan.ok) {
+    out.error = "carry plan: " + plan.error;
+    return out;
+  }
+  WaypointFollower f(plan.waypoints, c.follower, planning::AxisLimitsFromParams(machine_params));
+  const LoopRun r = RunOwnedLoop(motion, "carry", core::CommandMode::kVelocity, &f, kFollowerCycles,
+                                 "cycle cap reached before the last waypoint");
+  out.duration_s = r.duration_s;
+  out.follower_timeouts = f.timeouts();
+  out.ok = r.ok;
+  if (!r.ok) out.error = "carry: " + r.error;
+  return out;
+}
+
+PhaseRun RunDumpPhase(MotionInterface* motion, const DigCycleConfig& c,
+                      const hydraulics::MachineParams& machine_params) {
+  PhaseRun out;
+  SetpointRoutine dump = MakeFixedDump(c.fixed_dump, hydraulics::Linkage(machine_params.linkage));
+  const LoopRun r = RunOwnedLoop(motion, "fixed_dump", core::CommandMode::kNormalized, &dump,
+                                 kRoutineCycles, "cycle cap reached before the routine finished");
+  out.duration_s = r.duration_s;
+  out.stages = dump.reports();
+  if (!r.ok) {
+    out.error = "fixed dump: " + r.error;
+    return out;
+  }
+  std::string why;
+  if (!motion->Release("fixed_dump", &why)) {
+    out.error = "fixed dump: " + why;
+    return out;
+  }
+  out.ok = true;
+  return out;
+}
+
 DigCycleResult RunDigCycle(MotionInterface* motion, DigMethod method, const DigCycleConfig& c,
                            const hydraulics::MachineParams& machine_params,
                            const planning::IkSolver& ik, const Eigen::Vector2d& target_xy,
                            double surface_z, const PhaseCallback& on_phase) {
   DigCycleResult out;
-  const hydraulics::Linkage linkage(machine_params.linkage);
-  const planning::AxisLimits limits = planning::AxisLimitsFromParams(machine_params);
   const std::size_t first_handoff = motion->handoffs().size();
   auto phase = [&](const char* name, bool begin) {
     if (on_phase) on_phase(name, begin);
@@ -44,72 +115,31 @@ DigCycleResult RunDigCycle(MotionInterface* motion, DigMethod method, const DigC
     out.handoffs.assign(h.begin() + std::ptrdiff_t(first_handoff), h.end());
     return out;
   };
-  // Dig.
   phase("dig", true);
-  if (method == DigMethod::kFixedDig) {
-    SetpointRoutine dig = MakeFixedDig(c.fixed_dig, linkage);
-    const LoopRun r =
-        RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kNormalized, &dig,
-                     kRoutineCycles, "cycle cap reached before the routine finished");
-    out.dig_s = r.duration_s;
-    out.dig_stages = dig.reports();
-    if (!r.ok) {
-      out.error = "fixed dig: " + r.error;
-      return finish();
-    }
-  } else {
-    const PlannedPath plan =
-        PlanReferenceDig(c.reference_dig, ik, linkage, target_xy, surface_z, JointsOf(motion));
-    if (!plan.ok) {
-      out.error = "reference dig plan: " + plan.error;
-      return finish();
-    }
-    WaypointFollower f(plan.waypoints, c.follower, limits);
-    const LoopRun r = RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kVelocity, &f,
-                                   kFollowerCycles, "cycle cap reached before the last waypoint");
-    out.dig_s = r.duration_s;
-    out.follower_timeouts += f.timeouts();
-    if (!r.ok) {
-      out.error = "reference dig: " + r.error;
-      return finish();
-    }
+  const PhaseRun dig = RunDigPhase(motion, method, c, machine_params, ik, target_xy, surface_z);
+  out.dig_s = dig.duration_s;
+  out.dig_stages = dig.stages;
+  out.follower_timeouts += dig.follower_timeouts;
+  if (!dig.ok) {
+    out.error = dig.error;
+    return finish();
   }
   phase("dig", false);
-  // Carry.
   phase("carry", true);
-  {
-    const PlannedPath plan = PlanCarry(c.carry, ik, linkage, JointsOf(motion));
-    if (!plan.ok) {
-      out.error = "carry plan: " + plan.error;
-      return finish();
-    }
-    WaypointFollower f(plan.waypoints, c.follower, limits);
-    const LoopRun r = RunOwnedLoop(motion, "carry", core::CommandMode::kVelocity, &f,
-                                   kFollowerCycles, "cycle cap reached before the last waypoint");
-    out.carry_s = r.duration_s;
-    out.follower_timeouts += f.timeouts();
-    if (!r.ok) {
-      out.error = "carry: " + r.error;
-      return finish();
-    }
+  const PhaseRun carry = RunCarryPhase(motion, c, machine_params, ik);
+  out.carry_s = carry.duration_s;
+  out.follower_timeouts += carry.follower_timeouts;
+  if (!carry.ok) {
+    out.error = carry.error;
+    return finish();
   }
   phase("carry", false);
-  // Dump.
   phase("dump", true);
-  {
-    SetpointRoutine dump = MakeFixedDump(c.fixed_dump, linkage);
-    const LoopRun r = RunOwnedLoop(motion, "fixed_dump", core::CommandMode::kNormalized, &dump,
-                                   kRoutineCycles, "cycle cap reached before the routine finished");
-    out.dump_s = r.duration_s;
-    if (!r.ok) {
-      out.error = "fixed dump: " + r.error;
-      return finish();
-    }
-    std::string why;
-    if (!motion->Release("fixed_dump", &why)) {
-      out.error = "fixed dump: " + why;
-      return finish();
-    }
+  const PhaseRun dump = RunDumpPhase(motion, c, machine_params);
+  out.dump_s = dump.duration_s;
+  if (!dump.ok) {
+    out.error = dump.error;
+    return finish();
   }
   phase("dump", false);
   out.ok = true;

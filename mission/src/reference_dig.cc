@@ -81,9 +81,10 @@ JointWaypoint WaypointFromJoints(const hydraulics::Linkage& linkage, const core:
   return w;
 }
 
-PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolver& ik,
-                             const hydraulics::Linkage& linkage, const Eigen::Vector2d& target_xy,
-                             double surface_z, const core::JointArray& start) {
+namespace {
+PlannedPath PlanReferenceDigAt(const ReferenceDigConfig& c, const planning::IkSolver& ik,
+                               const hydraulics::Linkage& linkage, const Eigen::Vector2d& target_xy,
+                               double surface_z, const core::JointArray& start) {
   const core::Kinematics& kin = ik.kinematics();
   Plane plane;
   plane.axis = kin.swing_axis().head<2>();
@@ -130,6 +131,34 @@ PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolv
   add(lift, a_carry, 1.0, "lift");
   Solve(ik, linkage, start, speed, -1.0, core::DegToRad(c.max_pitch_miss_deg), &path);
   return path;
+}
+}  // namespace
+
+PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolver& ik,
+                             const hydraulics::Linkage& linkage, const Eigen::Vector2d& target_xy,
+                             double surface_z, const core::JointArray& start) {
+  // Near the edge of the workspace an operator digs a little closer in: the whole dig moves
+  // toward the swing axis until every pose is reachable.
+  const Eigen::Vector2d axis = ik.kinematics().swing_axis().head<2>();
+  const Eigen::Vector2d out = target_xy - axis;
+  const double r = out.norm();
+  PlannedPath first;
+  for (int k = 0;; ++k) {
+    const double pull = k * c.pull_in_step_m;
+    if (pull > c.max_pull_in_m + 1e-9 || pull >= r) break;
+    const Eigen::Vector2d xy =
+        r > 1e-9 ? Eigen::Vector2d(axis + out * ((r - pull) / r)) : target_xy;
+    PlannedPath p = PlanReferenceDigAt(c, ik, linkage, xy, surface_z, start);
+    if (p.ok) {
+      p.pulled_in_m = pull;
+      return p;
+    }
+    if (k == 0) first = std::move(p);
+    if (!(c.pull_in_step_m > 0)) break;
+  }
+  first.error +=
+      " (also with the dig pulled in by up to " + std::to_string(c.max_pull_in_m) + " m)";
+  return first;
 }
 
 PlannedPath PlanCarry(const CarryConfig& c, const planning::IkSolver& ik,

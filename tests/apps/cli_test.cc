@@ -496,3 +496,45 @@ TEST(CliSoilTest, BadSoilFileNamesTheFieldAndWritesNothing) {
 
 }  // namespace
 }  // namespace autodig::apps::testing
+
+namespace autodig::apps::testing {
+namespace {
+
+// `mission run` end to end with the scripted motions: every stage of the cycle on the simulated
+// pile, each scoop selected from LiDAR maps and weighed; every phase change a handoff.
+TEST(CliMissionTest, ScriptedRunCompletesItsScoopsAndWeighsThem) {
+  TempDir dir;
+  const RunResult r = RunCli(
+      "mission run --scoops 2 --json " + (dir / "m.json") + " --png " + (dir / "m.png"), dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const JsonValue j = ParseJson(Slurp(dir / "m.json"));
+  EXPECT_TRUE(j["ok"].b);
+  EXPECT_EQ(j["scoops_completed"].num, 2.0);
+  EXPECT_EQ(j["mass_balance_error"].num, 0.0);
+  ASSERT_EQ(j["scoop"].arr.size(), 2u);
+  double sum = 0;
+  for (const JsonValue& s : j["scoop"].arr) {
+    EXPECT_TRUE(s["ok"].b) << s["error"].str;
+    EXPECT_GT(s["payload_kg"].num, 3.0);
+    EXPECT_GT(s["maps"].num, 0.0);
+    sum += s["payload_kg"].num;
+    // approach, dig, transport (carry), dump, release: each a confirmed handoff.
+    ASSERT_EQ(s["handoffs"].arr.size(), 5u);
+    for (const JsonValue& h : s["handoffs"].arr) EXPECT_TRUE(h["ok"].b);
+  }
+  EXPECT_NEAR(sum, j["total_kg"].num, 1e-9);
+  EXPECT_GT(fs::file_size(dir / "m.png"), 1000u);
+}
+
+TEST(CliMissionTest, BadOptionsAreClearErrors) {
+  TempDir dir;
+  RunResult r = RunCli("mission run --dig shovel", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.all().find("--dig"), std::string::npos) << r.all();
+  r = RunCli("mission run --policy " + (dir / "missing.bin"), dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.all().find("missing.bin"), std::string::npos) << r.all();
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing

@@ -48,6 +48,27 @@ struct DigCycleResult {
   std::vector<HandoffReport> handoffs;
 };
 
+// One phase of the cycle through the interface (each begins with a handoff to its owner).
+struct PhaseRun {
+  bool ok = false;
+  std::string error;
+  double duration_s = 0;            // machine clock, from the claim's acknowledgment [s]
+  std::vector<StageReport> stages;  // Fixed Dig / Fixed Dump stages
+  int follower_timeouts = 0;
+};
+// Dig: Fixed Dig (owner "fixed_dig", normalized) or the reference dig planned at target_xy /
+// surface_z from the current joints (owner "reference_dig", velocity).
+PhaseRun RunDigPhase(MotionInterface* motion, DigMethod method, const DigCycleConfig& config,
+                     const hydraulics::MachineParams& machine_params, const planning::IkSolver& ik,
+                     const Eigen::Vector2d& target_xy, double surface_z);
+// The scripted loaded carry to config.carry's dump pose (owner "carry", velocity).
+PhaseRun RunCarryPhase(MotionInterface* motion, const DigCycleConfig& config,
+                       const hydraulics::MachineParams& machine_params,
+                       const planning::IkSolver& ik);
+// Fixed Dump (owner "fixed_dump", normalized), then authority released with a confirmed zero.
+PhaseRun RunDumpPhase(MotionInterface* motion, const DigCycleConfig& config,
+                      const hydraulics::MachineParams& machine_params);
+
 // Phases are "dig", "carry", "dump"; `on_phase(name, begin)` is called before (begin = true)
 // and after each (e.g. to record the bucket fill).
 using PhaseCallback = std::function<void(const std::string& phase, bool begin)>;

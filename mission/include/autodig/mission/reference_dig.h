@@ -34,6 +34,10 @@ struct ReferenceDigConfig {
   // Largest pitch miss accepted where the curl range cannot give the planned pitch (near the
   // workspace edge) [deg]; the tip position is always required.
   double max_pitch_miss_deg = 20.0;
+  // Where a pose is out of reach, the dig is moved toward the swing axis in these steps, up to
+  // this far [m].
+  double max_pull_in_m = 0.30;
+  double pull_in_step_m = 0.025;
 
   template <class A>
   void Serialize(A* a) {
@@ -51,6 +55,8 @@ struct ReferenceDigConfig {
     a->Visit("penetrate_speed_scale", &penetrate_speed_scale, 0.05, 1.0);
     a->Visit("drag_speed_scale", &drag_speed_scale, 0.05, 1.0);
     a->Visit("max_pitch_miss_deg", &max_pitch_miss_deg, 0.0, 180.0);
+    a->Visit("max_pull_in_m", &max_pull_in_m, 0.0, 1.0);
+    a->Visit("pull_in_step_m", &pull_in_step_m, 0.0, 0.5);
   }
 };
 
@@ -90,7 +96,8 @@ struct PlannedPath {
   std::vector<PlannedPose> poses;
   std::vector<JointWaypoint> waypoints;  // one per pose, strokes from the linkage
   bool ok = false;
-  std::string error;  // first pose that IK could not reach, and by how much
+  std::string error;       // first pose that IK could not reach, and by how much
+  double pulled_in_m = 0;  // reference dig: how far it was moved toward the swing axis [m]
 };
 
 // Converts IK poses to follower waypoints (labels and speed scales copied).

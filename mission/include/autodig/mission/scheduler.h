@@ -1,0 +1,120 @@
+// The mission scheduler: the paper's repeated excavation cycle (Fig. "Repeated excavation
+// workflow") over one MotionInterface, for a number of scoops:
+//   observe the terrain (elevation maps) -> select a target (the Temporal Target Selector, or a
+//   baseline) -> plan the pre-dig goal and the approach waypoints -> approach (RL Tracker) ->
+//   dig and lift (the dig skill) -> loaded transport (RL Tracker) to the unloading location ->
+//   Fixed Dump -> weigh -> observe again.
+// Nothing here knows whether the machine, the maps and the scale are simulated: the site comes
+// in as a core::Machine (through the interface) and the callbacks of MissionIo.
+//
+// Without a tracker policy, approach and transport are the scripted joint-space motions (the
+// follower to the pre-dig pose, the carry to the dump pose), as in `soil demo`.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "autodig/mission/dig_cycle.h"
+#include "autodig/mission/motion_interface.h"
+#include "autodig/mission/tracker_motion.h"
+#include "autodig/perception/elevation_map.h"
+#include "autodig/perception/target_selector.h"
+#include "autodig/planning/config.h"
+#include "autodig/planning/ik.h"
+
+namespace autodig::mission {
+
+struct SchedulerConfig {
+  int scoops = 5;
+  // Time allowed for a confirmed target per scoop, on the maps' clock [s] (paper: 8 s), and
+  // one retry of this length when the first finds none (paper, runs S2/S3: 12 s; 0 = none).
+  double selection_timeout_s = 8.0;
+  double selection_retry_s = 12.0;
+  DigMethod dig = DigMethod::kReferenceDig;
+  DigCycleConfig cycle;
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("scoops", &scoops, 1, 1000);
+    a->Visit("selection_timeout_s", &selection_timeout_s, 0.1, 600.0);
+    a->Visit("selection_retry_s", &selection_retry_s, 0.0, 600.0);
+    a->Visit("cycle", &cycle);
+  }
+};
+
+// What the scheduler needs from the site.
+struct MissionIo {
+  // The next elevation map, with its time [s]; the call advances the site's clock by the
+  // sensor's period (the simulator steps the machine meanwhile). False: no map (sensor fault).
+  std::function<bool(perception::ElevationMap* map, double* stamp_s)> observe;
+  // The scale's reading [kg], and emptying the truck and re-taring it (before each scoop, as the
+  // paper weighs each scoop).
+  std::function<double()> weigh;
+  std::function<void()> empty_and_tare;
+  // Progress: a stage of scoop `scoop` (1-based) begins: "select", "approach", "dig",
+  // "transport", "dump".
+  std::function<void(int scoop, const std::string& stage)> on_stage;
+};
+
+struct ScoopReport {
+  int index = 0;  // 1-based
+  bool ok = false;
+  std::string error;  // the stage that failed and why
+  // Selection.
+  bool target_found = false;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();   // raw selected surface point [m]
+  Eigen::Vector3d pre_dig = Eigen::Vector3d::Zero();  // executed pre-dig goal [m]
+  Eigen::Vector2d dig_xy = Eigen::Vector2d::Zero();   // where the skill digs [m]
+  double dig_surface_z = 0;                           // surface there, from the last map [m]
+  int maps = 0;                                       // maps fed to the selector
+  double selection_s = 0;                             // maps' clock [s]
+  // Motion (machine clock [s]); final distances of the tracker stages [m] (NaN if scripted).
+  double approach_s = 0, dig_s = 0, transport_s = 0, dump_s = 0;
+  double approach_final_m = std::numeric_limits<double>::quiet_NaN();
+  double transport_final_m = std::numeric_limits<double>::quiet_NaN();
+  double duration_s = 0;  // the whole scoop, selection included
+  double payload_kg = 0;  // scale reading after the dump
+  std::vector<HandoffReport> handoffs;
+};
+
+struct MissionReport {
+  bool ok = false;  // every scoop completed
+  std::string error;
+  std::vector<ScoopReport> scoops;
+  double total_kg = 0;
+  double duration_s = 0;
+};
+
+class Scheduler {
+ public:
+  // `runner` may be null (scripted approach and transport). The unloading location of the
+  // transport is planner.waypoints.unload_xyz_m; the scripted carry goes to
+  // config.cycle.carry.dump_pivot_xyz. All referenced objects must outlive the scheduler.
+  Scheduler(MotionInterface* motion, const hydraulics::MachineParams& machine,
+            const planning::IkSolver& ik, const planning::PlannerConfig& planner,
+            perception::TargetSelector* selector, policy::TrackerRunner* runner,
+            SchedulerConfig config);
+
+  // Runs config.scoops cycles; stops at the first failed stage (the machine is then in safe
+  // zero or released with a confirmed zero).
+  MissionReport Run(const MissionIo& io);
+
+ private:
+  bool Select(const MissionIo& io, ScoopReport* r);
+  // Surface height near `xy` in the last map [m], `fallback` where it has no valid cell.
+  double SurfaceNear(const Eigen::Vector2d& xy, double fallback) const;
+  double NowMachine();
+
+  MotionInterface* motion_;
+  hydraulics::MachineParams machine_;
+  const planning::IkSolver& ik_;
+  planning::PlannerConfig planner_;
+  perception::TargetSelector* selector_;
+  policy::TrackerRunner* runner_;
+  SchedulerConfig cfg_;
+  perception::ElevationMap last_map_;
+};
+
+}  // namespace autodig::mission

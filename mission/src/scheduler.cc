@@ -1,0 +1,205 @@
+#include "autodig/mission/scheduler.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "autodig/mission/control_loop.h"
+#include "autodig/planning/plan.h"
+
+namespace autodig::mission {
+namespace {
+constexpr int kFollowerCycles = 40000;
+
+core::JointArray JointsOf(const core::MachineState& s) {
+  return {s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
+}
+}  // namespace
+
+Scheduler::Scheduler(MotionInterface* motion, const hydraulics::MachineParams& machine,
+                     const planning::IkSolver& ik, const planning::PlannerConfig& planner,
+                     perception::TargetSelector* selector, policy::TrackerRunner* runner,
+                     SchedulerConfig config)
+    : motion_(motion),
+      machine_(machine),
+      ik_(ik),
+      planner_(planner),
+      selector_(selector),
+      runner_(runner),
+      cfg_(std::move(config)) {}
+
+double Scheduler::SurfaceNear(const Eigen::Vector2d& xy, double fallback) const {
+  int ix, iy;
+  if (!last_map_.grid.CellOf(xy.x(), xy.y(), &ix, &iy)) return fallback;
+  // The highest valid surface within one cell (the bucket is wider than a map cell).
+  double z = -1e9;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (last_map_.grid.Contains(ix + dx, iy + dy) && last_map_.Valid(ix + dx, iy + dy))
+        z = std::max(z, last_map_.Surface(ix + dx, iy + dy));
+  return z > -1e8 ? z : fallback;
+}
+
+double Scheduler::NowMachine() {
+  core::MachineState s;
+  motion_->Read(&s);
+  return s.stamp_s;
+}
+
+bool Scheduler::Select(const MissionIo& io, ScoopReport* r) {
+  // Renewed terrain observation: the pile changed, so the selector's history starts again.
+  for (double allowed : {cfg_.selection_timeout_s, cfg_.selection_retry_s}) {
+    if (!(allowed > 0)) break;
+    selector_->Reset();
+    double t0 = std::nan(""), t = 0;
+    perception::ElevationMap map;
+    while (true) {
+      if (!io.observe(&map, &t)) {
+        r->error = "select: no elevation map (sensor)";
+        return false;
+      }
+      if (std::isnan(t0)) t0 = t;
+      ++r->maps;
+      const std::optional<perception::Target> target = selector_->Update(map);
+      last_map_ = map;
+      if (target) {
+        r->selection_s += t - t0;
+        r->target_found = true;
+        r->target = target->position;
+        return true;
+      }
+      if (t - t0 >= allowed) {
+        r->selection_s += t - t0;
+        break;
+      }
+    }
+  }
+  r->error = "select: no confirmed target within the selection time";
+  return false;
+}
+
+MissionReport Scheduler::Run(const MissionIo& io) {
+  MissionReport out;
+  const double t_start = NowMachine();
+  const hydraulics::Linkage linkage(machine_.linkage);
+  const Eigen::Vector2d axis_xy = core::Kinematics::Default().swing_axis().head<2>();
+  auto stage = [&](int i, const char* name) {
+    if (io.on_stage) io.on_stage(i, name);
+  };
+  for (int i = 1; i <= cfg_.scoops; ++i) {
+    ScoopReport r;
+    r.index = i;
+    const std::size_t first_handoff = motion_->handoffs().size();
+    const double t_scoop = NowMachine();
+    auto finish = [&](bool ok) {
+      r.ok = ok;
+      const auto& h = motion_->handoffs();
+      r.handoffs.assign(h.begin() + std::ptrdiff_t(first_handoff), h.end());
+      r.duration_s = NowMachine() - t_scoop;
+      out.scoops.push_back(r);
+    };
+    if (io.empty_and_tare) io.empty_and_tare();
+
+    stage(i, "select");
+    if (!Select(io, &r)) {
+      finish(false);
+      break;
+    }
+
+    stage(i, "approach");
+    core::MachineState s;
+    motion_->Read(&s);
+    const planning::Plan plan =
+        planning::PlanFromTarget(r.target, s.tip_pos_m, ik_, planner_, JointsOf(s));
+    if (!plan.ok) {
+      r.error = "plan: " + plan.goal.reason;
+      finish(false);
+      break;
+    }
+    r.pre_dig = plan.goal.executed_target;
+    if (runner_) {
+      const TrackerMotionResult m = RunTracker(motion_, runner_, TrackerTaskFrom(plan.waypoints));
+      r.approach_s = m.duration_s;
+      r.approach_final_m = m.final_distance_m;
+      if (!m.ok) {
+        r.error = "approach (RL Tracker): " + m.error;
+        finish(false);
+        break;
+      }
+    } else {
+      WaypointFollower f({WaypointFromJoints(linkage, plan.goal.ik.q, 1.0, "pre_dig")},
+                         cfg_.cycle.follower, planning::AxisLimitsFromParams(machine_));
+      const LoopRun m = RunOwnedLoop(motion_, "positioner", core::CommandMode::kVelocity, &f,
+                                     kFollowerCycles, "cycle cap reached before the pre-dig pose");
+      r.approach_s = m.duration_s;
+      if (!m.ok) {
+        r.error = "approach (scripted): " + m.error;
+        finish(false);
+        break;
+      }
+    }
+
+    stage(i, "dig");
+    // The skill digs where the approach brought the bucket: below the executed pre-dig goal
+    // (the selected target after the pool margin, X >= min_x and reach), at the surface the
+    // last map shows there.
+    r.dig_xy = r.pre_dig.head<2>();
+    r.dig_surface_z = SurfaceNear(r.dig_xy, r.target.z());
+    const PhaseRun dig =
+        RunDigPhase(motion_, cfg_.dig, cfg_.cycle, machine_, ik_, r.dig_xy, r.dig_surface_z);
+    r.dig_s = dig.duration_s;
+    if (!dig.ok) {
+      r.error = dig.error;
+      finish(false);
+      break;
+    }
+
+    stage(i, "transport");
+    if (runner_) {
+      motion_->Read(&s);
+      const planning::Plan tp = planning::PlanTransport(s.tip_pos_m, ik_, planner_, JointsOf(s));
+      if (!tp.ok) {
+        r.error = "transport plan: " + tp.goal.reason;
+        finish(false);
+        break;
+      }
+      const TrackerMotionResult m = RunTracker(motion_, runner_, TrackerTaskFrom(tp.waypoints));
+      r.transport_s = m.duration_s;
+      r.transport_final_m = m.final_distance_m;
+      if (!m.ok) {
+        r.error = "transport (RL Tracker): " + m.error;
+        finish(false);
+        break;
+      }
+    } else {
+      const PhaseRun carry = RunCarryPhase(motion_, cfg_.cycle, machine_, ik_);
+      r.transport_s = carry.duration_s;
+      if (!carry.ok) {
+        r.error = carry.error;
+        finish(false);
+        break;
+      }
+    }
+
+    stage(i, "dump");
+    const PhaseRun dump = RunDumpPhase(motion_, cfg_.cycle, machine_);
+    r.dump_s = dump.duration_s;
+    if (!dump.ok) {
+      r.error = dump.error;
+      finish(false);
+      break;
+    }
+    r.payload_kg = io.weigh ? io.weigh() : 0.0;
+    out.total_kg += r.payload_kg;
+    finish(true);
+  }
+  out.duration_s = NowMachine() - t_start;
+  out.ok = int(out.scoops.size()) == cfg_.scoops;
+  for (const ScoopReport& r : out.scoops)
+    if (!r.ok) {
+      out.ok = false;
+      out.error = "scoop " + std::to_string(r.index) + ": " + r.error;
+    }
+  return out;
+}
+
+}  // namespace autodig::mission
