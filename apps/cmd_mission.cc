@@ -52,6 +52,10 @@ int MissionRun(const std::vector<std::string>& argv) {
       .Opt("tracker-config", core::AssetPath("training/tracker.yaml"),
            "tracker config (episode length and action smoothing the policy was trained with)")
       .Opt("window-scans", "3", "LiDAR scans per elevation map")
+      .Opt("approach-tolerance", "0", "RL approach endpoint tolerance [m] (0: the planner's)")
+      .Opt("transport-tolerance", "0.1",
+           "RL transport endpoint tolerance [m] (0: the planner's 0.25 m, a circle larger than "
+           "the truck bed: measured, 2.7 of 5.6-7.0 kg land in the truck)")
       .Opt("json", "", "write the run report as JSON")
       .Opt("png", "", "write the pile's height before | after the run as this PNG");
   if (!args.Parse(argv)) return 0;
@@ -73,6 +77,8 @@ int MissionRun(const std::vector<std::string>& argv) {
     throw std::invalid_argument("--dig: expected reference or fixed, got '" + dig + "'");
   sc.dig = dig == "fixed" ? mission::DigMethod::kFixedDig : mission::DigMethod::kReferenceDig;
   sc.cycle.carry.dump_pivot_xyz = DumpPivotOverTruck(soil_params);
+  sc.approach_tolerance_m = args.GetDouble("approach-tolerance");
+  sc.transport_tolerance_m = args.GetDouble("transport-tolerance");
 
   sim::SoilSim sim(sim::SimWorld::Default(), machine, soil_params);
   if (args.Get("reset") == "level")
@@ -146,6 +152,7 @@ int MissionRun(const std::vector<std::string>& argv) {
   mission::MissionIo io;
   io.observe = observe;
   io.weigh = [&] { return sim.soil().ScaleReading(); };
+  io.bucket_fill = [&] { return sim.soil().FillMass(); };
   io.empty_and_tare = [&] {
     sim.soil().EmptyTruck();
     sim.soil().Tare();
@@ -219,7 +226,11 @@ int MissionRun(const std::vector<std::string>& argv) {
           .Num("duration_s", r.duration_s)
           .Num("approach_final_m", r.approach_final_m)
           .Num("transport_final_m", r.transport_final_m)
-          .Num("payload_kg", r.payload_kg);
+          .Num("payload_kg", r.payload_kg)
+          .Num("fill_after_dig_kg", r.fill_after_dig_kg)
+          .Num("fill_before_dump_kg", r.fill_before_dump_kg)
+          .Vec("dig_xy", {r.dig_xy.x(), r.dig_xy.y()})
+          .Num("dig_surface_z", r.dig_surface_z);
       j.BeginArray("handoffs");
       for (const auto& h : r.handoffs)
         j.BeginObject()

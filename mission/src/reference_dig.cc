@@ -137,15 +137,18 @@ PlannedPath PlanReferenceDigAt(const ReferenceDigConfig& c, const planning::IkSo
 PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolver& ik,
                              const hydraulics::Linkage& linkage, const Eigen::Vector2d& target_xy,
                              double surface_z, const core::JointArray& start) {
-  // Near the edge of the workspace an operator digs a little closer in: the whole dig moves
-  // toward the swing axis until every pose is reachable.
+  // Near the edge of the workspace an operator digs a little closer in (or, near the machine,
+  // a little farther out): the whole dig moves radially, nearest offsets first, until every
+  // pose is reachable.
   const Eigen::Vector2d axis = ik.kinematics().swing_axis().head<2>();
   const Eigen::Vector2d out = target_xy - axis;
   const double r = out.norm();
   PlannedPath first;
   for (int k = 0;; ++k) {
-    const double pull = k * c.pull_in_step_m;
-    if (pull > c.max_pull_in_m + 1e-9 || pull >= r) break;
+    // 0, +step, -step, +2 step, ... (positive: toward the axis).
+    const double pull = ((k + 1) / 2) * c.pull_in_step_m * (k % 2 ? 1.0 : -1.0);
+    if (std::abs(pull) > c.max_pull_in_m + 1e-9) break;
+    if (pull >= r) continue;
     const Eigen::Vector2d xy =
         r > 1e-9 ? Eigen::Vector2d(axis + out * ((r - pull) / r)) : target_xy;
     PlannedPath p = PlanReferenceDigAt(c, ik, linkage, xy, surface_z, start);
@@ -156,8 +159,10 @@ PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolv
     if (k == 0) first = std::move(p);
     if (!(c.pull_in_step_m > 0)) break;
   }
-  first.error +=
-      " (also with the dig pulled in by up to " + std::to_string(c.max_pull_in_m) + " m)";
+  char note[96];
+  std::snprintf(note, sizeof note, " (also with the dig moved radially by up to %.3f m)",
+                c.max_pull_in_m);
+  first.error += note;
   return first;
 }
 

@@ -117,7 +117,9 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     }
     r.pre_dig = plan.goal.executed_target;
     if (runner_) {
-      const TrackerMotionResult m = RunTracker(motion_, runner_, TrackerTaskFrom(plan.waypoints));
+      policy::TrackerTask task = TrackerTaskFrom(plan.waypoints);
+      if (cfg_.approach_tolerance_m > 0) task.endpoint_tol_m = cfg_.approach_tolerance_m;
+      const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.approach_s = m.duration_s;
       r.approach_final_m = m.final_distance_m;
       if (!m.ok) {
@@ -153,6 +155,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       break;
     }
 
+    if (io.bucket_fill) r.fill_after_dig_kg = io.bucket_fill();
     stage(i, "transport");
     if (runner_) {
       motion_->Read(&s);
@@ -162,7 +165,9 @@ MissionReport Scheduler::Run(const MissionIo& io) {
         finish(false);
         break;
       }
-      const TrackerMotionResult m = RunTracker(motion_, runner_, TrackerTaskFrom(tp.waypoints));
+      policy::TrackerTask task = TrackerTaskFrom(tp.waypoints);
+      if (cfg_.transport_tolerance_m > 0) task.endpoint_tol_m = cfg_.transport_tolerance_m;
+      const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.transport_s = m.duration_s;
       r.transport_final_m = m.final_distance_m;
       if (!m.ok) {
@@ -180,6 +185,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       }
     }
 
+    if (io.bucket_fill) r.fill_before_dump_kg = io.bucket_fill();
     stage(i, "dump");
     const PhaseRun dump = RunDumpPhase(motion_, cfg_.cycle, machine_);
     r.dump_s = dump.duration_s;

@@ -52,11 +52,21 @@ TEST_F(ReferenceDigPlanTest, ADigAtTheEdgeOfReachIsPulledInUntilReachable) {
   EXPECT_NEAR(entry.normalized().dot(dir), 1.0, 1e-3);
 }
 
+TEST_F(ReferenceDigPlanTest, ADigTooCloseToTheMachineMovesOutward) {
+  const Eigen::Vector2d xy(0.9, -0.15);  // the drag would end under the machine
+  ReferenceDigConfig fixed_place;
+  fixed_place.max_pull_in_m = 0.0;
+  EXPECT_FALSE(PlanReferenceDig(fixed_place, ik_, linkage_, xy, -0.7, Start(xy)).ok);
+  const PlannedPath p = PlanReferenceDig({}, ik_, linkage_, xy, -0.7, Start(xy));
+  ASSERT_TRUE(p.ok) << p.error;
+  EXPECT_LT(p.pulled_in_m, 0.0);
+}
+
 TEST_F(ReferenceDigPlanTest, ADigFarOutOfReachFailsAndSaysHowFarItTried) {
   const Eigen::Vector2d xy(1.9, 1.3);
   const PlannedPath p = PlanReferenceDig({}, ik_, linkage_, xy, -0.7, Start({1.1, 0.6}));
   EXPECT_FALSE(p.ok);
-  EXPECT_NE(p.error.find("pulled in"), std::string::npos) << p.error;
+  EXPECT_NE(p.error.find("moved radially"), std::string::npos) << p.error;
 }
 
 }  // namespace

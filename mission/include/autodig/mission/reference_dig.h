@@ -34,8 +34,8 @@ struct ReferenceDigConfig {
   // Largest pitch miss accepted where the curl range cannot give the planned pitch (near the
   // workspace edge) [deg]; the tip position is always required.
   double max_pitch_miss_deg = 20.0;
-  // Where a pose is out of reach, the dig is moved toward the swing axis in these steps, up to
-  // this far [m].
+  // Where a pose is out of reach, the dig is moved radially (toward the swing axis or away from
+  // it, nearest first) in these steps, up to this far [m].
   double max_pull_in_m = 0.30;
   double pull_in_step_m = 0.025;
 
@@ -97,7 +97,7 @@ struct PlannedPath {
   std::vector<JointWaypoint> waypoints;  // one per pose, strokes from the linkage
   bool ok = false;
   std::string error;       // first pose that IK could not reach, and by how much
-  double pulled_in_m = 0;  // reference dig: how far it was moved toward the swing axis [m]
+  double pulled_in_m = 0;  // reference dig: radial move toward the swing axis (< 0: away) [m]
 };
 
 // Converts IK poses to follower waypoints (labels and speed scales copied).

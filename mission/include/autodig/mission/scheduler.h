@@ -33,6 +33,12 @@ struct SchedulerConfig {
   double selection_timeout_s = 8.0;
   double selection_retry_s = 12.0;
   DigMethod dig = DigMethod::kReferenceDig;
+  // Endpoint tolerances of the tracker's approach and transport [m] (0: the planner's, 0.25 m).
+  // The policy is trained on 2-cm precise moves as well, so it can place the bucket closer
+  // than the tolerance of the paper's motion protocols where the site needs it (the dump over
+  // a truck bed smaller than that circle).
+  double approach_tolerance_m = 0.0;
+  double transport_tolerance_m = 0.0;
   DigCycleConfig cycle;
 
   template <class A>
@@ -40,6 +46,8 @@ struct SchedulerConfig {
     a->Visit("scoops", &scoops, 1, 1000);
     a->Visit("selection_timeout_s", &selection_timeout_s, 0.1, 600.0);
     a->Visit("selection_retry_s", &selection_retry_s, 0.0, 600.0);
+    a->Visit("approach_tolerance_m", &approach_tolerance_m, 0.0, 1.0);
+    a->Visit("transport_tolerance_m", &transport_tolerance_m, 0.0, 1.0);
     a->Visit("cycle", &cycle);
   }
 };
@@ -53,6 +61,8 @@ struct MissionIo {
   // paper weighs each scoop).
   std::function<double()> weigh;
   std::function<void()> empty_and_tare;
+  // Optional (simulator truth, for reports): soil in the bucket now [kg].
+  std::function<double()> bucket_fill;
   // Progress: a stage of scoop `scoop` (1-based) begins: "select", "approach", "dig",
   // "transport", "dump".
   std::function<void(int scoop, const std::string& stage)> on_stage;
@@ -76,6 +86,9 @@ struct ScoopReport {
   double transport_final_m = std::numeric_limits<double>::quiet_NaN();
   double duration_s = 0;  // the whole scoop, selection included
   double payload_kg = 0;  // scale reading after the dump
+  // Soil in the bucket after the dig and before the dump [kg] (NaN without io.bucket_fill).
+  double fill_after_dig_kg = std::numeric_limits<double>::quiet_NaN();
+  double fill_before_dump_kg = std::numeric_limits<double>::quiet_NaN();
   std::vector<HandoffReport> handoffs;
 };
 
