@@ -1,0 +1,165 @@
+#include "sim_site.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "autodig/core/files.h"
+#include "autodig/perception/machine_bodies.h"
+#include "site.h"
+#include "tracker_setup.h"
+
+namespace autodig::apps {
+
+void AddSimSiteOptions(Args* args) {
+  args->Opt("policy", "", "RL Tracker policy (e.g. runs/main/policy.bin); empty: scripted motion")
+      .Opt("machine", core::AssetPath("machines/training.yaml"), "machine parameters")
+      .Opt("soil", core::AssetPath("soil/default.yaml"), "soil parameters")
+      .Opt("selector-config", core::AssetPath("perception/selector.yaml"), "selector config")
+      .Opt("map-config", core::AssetPath("perception/elevation_map.yaml"), "elevation-map config")
+      .Opt("tracker-config", core::AssetPath("training/tracker.yaml"),
+           "tracker config (episode length and action smoothing the policy was trained with)")
+      .Opt("window-scans", "3", "LiDAR scans per elevation map")
+      .Opt("approach-tolerance", "0", "RL approach endpoint tolerance [m] (0: the planner's)")
+      .Opt("transport-tolerance", "0.1",
+           "RL transport endpoint tolerance [m] (0: the planner's 0.25 m, a circle larger than "
+           "the truck bed: measured, 2.7 of 5.6-7.0 kg land in the truck)");
+}
+
+SimSiteOptions SimSiteOptionsFrom(const Args& args) {
+  SimSiteOptions o;
+  o.machine = args.Get("machine");
+  o.soil = args.Get("soil");
+  o.selector_config = args.Get("selector-config");
+  o.map_config = args.Get("map-config");
+  o.tracker_config = args.Get("tracker-config");
+  o.policy = args.Get("policy");
+  o.window_scans = std::max(1, int(args.GetInt("window-scans")));
+  o.approach_tolerance_m = args.GetDouble("approach-tolerance");
+  o.transport_tolerance_m = args.GetDouble("transport-tolerance");
+  return o;
+}
+
+std::unique_ptr<perception::TargetSelector> MakeSelector(const std::string& name,
+                                                         const perception::SelectorConfig& c) {
+  if (name == "temporal") return std::make_unique<perception::TemporalTargetSelector>(c);
+  if (name == "spatial") return std::make_unique<perception::SpatialOnlySelector>(c.candidates);
+  if (name == "highest") return std::make_unique<perception::HighestSelector>();
+  throw std::invalid_argument("--selector: expected temporal, spatial or highest, got '" + name +
+                              "'");
+}
+
+SimSite::SimSite(const SimSiteOptions& o)
+    : opt_(o),
+      machine_(hydraulics::LoadMachineParams(o.machine)),
+      soil_params_(soil::LoadSoilParams(o.soil)),
+      linkage_(machine_.linkage),
+      planner_(planning::DefaultPlannerConfig()),
+      ik_(core::Kinematics::Default(), planning::BoundsFromLinkage(linkage_, planner_.ik),
+          planner_.ik),
+      selector_config_(perception::LoadSelectorConfig(o.selector_config)),
+      map_config_(perception::LoadElevationMapConfig(o.map_config)),
+      sim_(sim::SimWorld::Default(), machine_, soil_params_) {
+  // The dump pose over the truck; its tooth tip is the unloading location of the tracker's
+  // transport (this site's truck, not the paper's unloading location).
+  dump_pivot_ = DumpPivotOverTruck(soil_params_);
+  mission::CarryConfig carry;
+  carry.dump_pivot_xyz = dump_pivot_;
+  const mission::PlannedPath path = mission::PlanCarry(carry, ik_, linkage_, {0.9, 1.6, 3.0, 0.0});
+  if (!path.ok) throw std::runtime_error("dump pose over the truck: " + path.error);
+  dump_q_ = path.poses.back().q;
+  const Eigen::Vector3d tip = path.poses.back().tip;
+  planner_.waypoints.unload_xyz_m = {tip.x(), tip.y(), tip.z()};
+  builder_ = std::make_unique<perception::ElevationMapBuilder>(map_config_);
+  if (!o.policy.empty()) {
+    mlp_ = LoadTrackerPolicy(o.policy);
+    const TrackerTrainConfig tc = LoadTrackerTrainConfig(o.tracker_config);
+    runner_ = std::make_unique<policy::TrackerRunner>(
+        *mlp_,
+        mission::TrackerRunnerConfigFor(machine_, tc.env.action_smoothing, tc.env.episode_time_s,
+                                        sim_.machine().control_period_s()));
+  }
+}
+
+void SimSite::Reset(const std::string& reset, std::uint64_t seed) {
+  if (reset == "level")
+    sim_.ResetLevel(seed);
+  else if (reset == "depression")
+    sim_.ResetCentralDepression(seed);
+  else
+    throw std::invalid_argument("--reset: expected level or depression, got '" + reset + "'");
+  sim_.machine().ResetJoints(dump_q_);
+  sim_.soil().HeightImage(&before_);
+  sim::LidarConfig lc;
+  lc.seed = (long long)(seed * 7919 + 17);
+  lidar_ = std::make_unique<sim::Lidar>(sim_.model(), sim_.machine().index().site_lidar, lc);
+  recent_.clear();
+  scan_index_ = 0;
+}
+
+bool SimSite::Observe(perception::ElevationMap* map, double* stamp) {
+  // The machine keeps its control period while the LiDAR turns (nobody commands it now).
+  const int cycles =
+      std::max(1, int(std::lround(lidar_->period_s() / sim_.machine().control_period_s())));
+  for (int k = 0; k < cycles; ++k) sim_.machine().Cycle();
+  core::MachineState s;
+  sim_.machine().Read(&s);
+  sim::LidarScan scan;
+  lidar_->Scan(sim_.data(), scan_index_++, &scan);
+  const core::JointArray q{s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
+  recent_.push_back(perception::FilterMachinePoints(scan.points, core::Kinematics::Default(), q));
+  if (int(recent_.size()) > opt_.window_scans) recent_.pop_front();
+  perception::PointCloud cloud;
+  for (const auto& c : recent_) cloud.insert(cloud.end(), c.begin(), c.end());
+  *stamp = s.stamp_s;
+  *map = builder_->Build(cloud, s.stamp_s);
+  return true;
+}
+
+mission::MissionReport SimSite::Run(mission::SchedulerConfig sc,
+                                    perception::TargetSelector* selector, bool print_stages) {
+  if (!lidar_) throw std::logic_error("SimSite::Run before Reset");
+  sc.cycle.carry.dump_pivot_xyz = dump_pivot_;
+  sc.approach_tolerance_m = opt_.approach_tolerance_m;
+  sc.transport_tolerance_m = opt_.transport_tolerance_m;
+  mission::MotionInterface motion(&sim_.machine(), machine_, sc.cycle.motion);
+  mission::Scheduler scheduler(&motion, machine_, ik_, planner_, selector, runner_.get(), sc);
+  mission::MissionIo io;
+  io.observe = [this](perception::ElevationMap* m, double* t) { return Observe(m, t); };
+  io.weigh = [this] { return sim_.soil().ScaleReading(); };
+  io.bucket_fill = [this] { return sim_.soil().FillMass(); };
+  io.empty_and_tare = [this] {
+    sim_.soil().EmptyTruck();
+    sim_.soil().Tare();
+  };
+  const double wall0 = NowSeconds();
+  if (print_stages)
+    io.on_stage = [&](int scoop, const std::string& stage) {
+      core::MachineState s;
+      sim_.machine().Read(&s);
+      std::printf("  scoop %d  %-9s  t = %6.1f s  (%.1f s wall)\n", scoop, stage.c_str(), s.stamp_s,
+                  NowSeconds() - wall0);
+      std::fflush(stdout);
+    };
+  return scheduler.Run(io);
+}
+
+void PrintMissionReport(const mission::MissionReport& rep, int scoops) {
+  std::printf(
+      "scoop  target (x, y, z) [m]        select  approach    dig  transport   dump   total  "
+      "payload\n");
+  for (const auto& r : rep.scoops) {
+    std::printf(
+        "%5d  (%5.2f, %5.2f, %5.2f)  %6.1f s %7.1f s %5.1f s %8.1f s %5.1f s %6.1f s %6.2f kg%s\n",
+        r.index, r.target.x(), r.target.y(), r.target.z(), r.selection_s, r.approach_s, r.dig_s,
+        r.transport_s, r.dump_s, r.duration_s, r.payload_kg, r.ok ? "" : "  FAILED");
+    if (!r.ok) std::printf("       %s\n", r.error.c_str());
+  }
+  const int done =
+      int(std::count_if(rep.scoops.begin(), rep.scoops.end(), [](const auto& r) { return r.ok; }));
+  std::printf("run: %d/%d scoops, %.2f kg in %.1f s (%.2f kg per completed scoop)\n", done, scoops,
+              rep.total_kg, rep.duration_s, done ? rep.total_kg / done : 0.0);
+  if (!rep.ok) std::printf("stopped: %s\n", rep.error.c_str());
+}
+
+}  // namespace autodig::apps

@@ -1,0 +1,80 @@
+// The simulated excavation site behind the mission commands (mission run, eval payload, eval
+// selection): the machine digging the soil pile (sim::SoilSim), the LiDAR observing it as
+// elevation maps, the truck's scale, the planner, the shared MotionInterface and, with a
+// policy, the RL Tracker. The scheduler drives it through mission::MissionIo.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "autodig/mission/scheduler.h"
+#include "autodig/sim/lidar.h"
+#include "autodig/sim/soil_world.h"
+#include "cli.h"
+
+namespace autodig::apps {
+
+struct SimSiteOptions {
+  std::string machine, soil, selector_config, map_config, tracker_config;
+  std::string policy;  // empty: scripted approach and transport
+  int window_scans = 3;
+  double approach_tolerance_m = 0.0, transport_tolerance_m = 0.1;
+};
+
+// Registers the site's options on `args` (defaults: the shipped assets).
+void AddSimSiteOptions(Args* args);
+SimSiteOptions SimSiteOptionsFrom(const Args& args);
+
+class SimSite {
+ public:
+  explicit SimSite(const SimSiteOptions& options);
+
+  // Resets the pile ("level" or "depression") with `seed` (roughness and LiDAR noise), puts the
+  // machine at the dump pose over the truck (where an unloading ends), empties the truck.
+  void Reset(const std::string& reset, std::uint64_t seed);
+  // Runs `config.scoops` cycles with `selector` (config.cycle's carry is set to this site's
+  // dump pose and the tracker tolerances to the options').
+  mission::MissionReport Run(mission::SchedulerConfig config, perception::TargetSelector* selector,
+                             bool print_stages = true);
+
+  sim::SoilSim& sim() { return sim_; }
+  bool rl() const { return runner_ != nullptr; }
+  const hydraulics::MachineParams& machine() const { return machine_; }
+  const soil::SoilParams& soil_params() const { return soil_params_; }
+  const perception::SelectorConfig& selector_config() const { return selector_config_; }
+  // Pile heights at the last Reset and now (soil::SoilModel::HeightImage).
+  const std::vector<float>& heights_at_reset() const { return before_; }
+
+ private:
+  bool Observe(perception::ElevationMap* map, double* stamp);
+
+  SimSiteOptions opt_;
+  hydraulics::MachineParams machine_;
+  soil::SoilParams soil_params_;
+  hydraulics::Linkage linkage_;
+  planning::PlannerConfig planner_;
+  planning::IkSolver ik_;
+  perception::SelectorConfig selector_config_;
+  perception::ElevationMapConfig map_config_;
+  sim::SoilSim sim_;
+  std::unique_ptr<sim::Lidar> lidar_;
+  std::unique_ptr<perception::ElevationMapBuilder> builder_;
+  std::optional<policy::Mlp> mlp_;
+  std::unique_ptr<policy::TrackerRunner> runner_;
+  core::JointArray dump_q_{};
+  std::array<double, 3> dump_pivot_{};
+  std::deque<perception::PointCloud> recent_;
+  std::uint64_t scan_index_ = 0;
+  std::vector<float> before_;
+};
+
+// "temporal" | "spatial" | "highest".
+std::unique_ptr<perception::TargetSelector> MakeSelector(const std::string& name,
+                                                         const perception::SelectorConfig& c);
+
+// The per-scoop table and the run line of a mission report.
+void PrintMissionReport(const mission::MissionReport& rep, int scoops);
+
+}  // namespace autodig::apps
