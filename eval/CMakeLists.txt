@@ -1,6 +1,7 @@
 # The paper's evaluation protocols as code. Add further protocol sources to this list.
 set(AUTODIG_EVAL_SOURCES
   src/target_study.cc
+  src/payload_study.cc
 )
 autodig_add_library(eval
   SOURCES ${AUTODIG_EVAL_SOURCES}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "autodig/mission/control_loop.h"
 #include "autodig/planning/plan.h"
@@ -14,6 +15,30 @@ core::JointArray JointsOf(const core::MachineState& s) {
   return {s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
 }
 }  // namespace
+
+CatalogTargets::CatalogTargets(std::vector<Eigen::Vector2d> targets)
+    : targets_(std::move(targets)) {
+  if (targets_.empty()) throw std::invalid_argument("catalog targets: the list is empty");
+}
+
+void CatalogTargets::Reset() { index_ = (index_ + 1) % int(targets_.size()); }
+
+std::optional<perception::Target> CatalogTargets::Update(const perception::ElevationMap& map) {
+  const Eigen::Vector2d xy = targets_[std::size_t(std::max(0, index_))];
+  int ix, iy;
+  if (!map.grid.CellOf(xy.x(), xy.y(), &ix, &iy)) return std::nullopt;
+  double z = -1e9;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (map.grid.Contains(ix + dx, iy + dy) && map.Valid(ix + dx, iy + dy))
+        z = std::max(z, map.Surface(ix + dx, iy + dy));
+  if (z < -1e8) return std::nullopt;
+  perception::Target t;
+  t.position = {xy.x(), xy.y(), z};
+  t.cell_ix = ix;
+  t.cell_iy = iy;
+  return t;
+}
 
 Scheduler::Scheduler(MotionInterface* motion, const hydraulics::MachineParams& machine,
                      const planning::IkSolver& ik, const planning::PlannerConfig& planner,
@@ -47,9 +72,9 @@ double Scheduler::NowMachine() {
 
 bool Scheduler::Select(const MissionIo& io, ScoopReport* r) {
   // Renewed terrain observation: the pile changed, so the selector's history starts again.
+  selector_->Reset();
   for (double allowed : {cfg_.selection_timeout_s, cfg_.selection_retry_s}) {
     if (!(allowed > 0)) break;
-    selector_->Reset();
     double t0 = std::nan(""), t = 0;
     perception::ElevationMap map;
     while (true) {
@@ -149,6 +174,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     const PhaseRun dig =
         RunDigPhase(motion_, cfg_.dig, cfg_.cycle, machine_, ik_, r.dig_xy, r.dig_surface_z);
     r.dig_s = dig.duration_s;
+    r.dig_stages = dig.stages;
     if (!dig.ok) {
       r.error = dig.error;
       finish(false);

@@ -538,3 +538,25 @@ TEST(CliMissionTest, BadOptionsAreClearErrors) {
 
 }  // namespace
 }  // namespace autodig::apps::testing
+
+namespace autodig::apps::testing {
+namespace {
+
+// `eval payload` with one pair: two five-scoop blocks on the catalog targets, the paper's table.
+TEST(CliPayloadTest, OnePairWeighsTwoBlocksOfFiveCycles) {
+  TempDir dir;
+  const RunResult r = RunCli("eval payload --pairs 1 --json " + (dir / "p.json"), dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_NE(r.out.find("mean per cycle"), std::string::npos) << r.out;
+  const JsonValue j = ParseJson(Slurp(dir / "p.json"));
+  EXPECT_EQ(j["cycles_a"].num, 5.0);
+  EXPECT_EQ(j["cycles_b"].num, 5.0);
+  EXPECT_EQ(j["incomplete_cycles"].num, 0.0);
+  EXPECT_GT(j["mean_cycle_a_kg"].num, 3.0);
+  EXPECT_GT(j["mean_cycle_b_kg"].num, 0.5);
+  EXPECT_NEAR(j["differences_kg"][0].num, j["total_a_kg"].num - j["total_b_kg"].num, 1e-9);
+  ASSERT_EQ(j["index_mean_a_kg"].arr.size(), 5u);
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing

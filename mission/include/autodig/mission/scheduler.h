@@ -90,6 +90,7 @@ struct ScoopReport {
   double fill_after_dig_kg = std::numeric_limits<double>::quiet_NaN();
   double fill_before_dump_kg = std::numeric_limits<double>::quiet_NaN();
   std::vector<HandoffReport> handoffs;
+  std::vector<StageReport> dig_stages;  // Fixed Dig's stages (timeouts show here)
 };
 
 struct MissionReport {
@@ -98,6 +99,24 @@ struct MissionReport {
   std::vector<ScoopReport> scoops;
   double total_kg = 0;
   double duration_s = 0;
+};
+
+// A fixed sequence of dig targets as a selector (the payload study's shared catalog): each
+// Reset() (the scheduler resets before every scoop) moves to the next target, the first Reset()
+// to the first; Update() returns it with Z from the map's surface there (the highest valid cell
+// within one cell), or nothing while the map has no valid cell near it. After the last target
+// the sequence starts again.
+class CatalogTargets final : public perception::TargetSelector {
+ public:
+  explicit CatalogTargets(std::vector<Eigen::Vector2d> targets);
+  std::optional<perception::Target> Update(const perception::ElevationMap& map) override;
+  void Reset() override;
+  std::string_view name() const override { return "Catalog"; }
+  int index() const { return index_; }  // current target, 0-based (-1 before the first Reset)
+
+ private:
+  std::vector<Eigen::Vector2d> targets_;
+  int index_ = -1;
 };
 
 class Scheduler {
