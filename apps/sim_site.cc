@@ -20,6 +20,10 @@ void AddSimSiteOptions(Args* args) {
       .Opt("tracker-config", core::AssetPath("training/tracker.yaml"),
            "tracker config (episode length and action smoothing the policy was trained with)")
       .Opt("window-scans", "3", "LiDAR scans per elevation map")
+      .Opt("relief-rms", "0.02",
+           "RMS of the reset pile's hand-levelled relief [m] (as `record terrain`; a raked pile "
+           "is not flat, and the selectors need its slopes)")
+      .Opt("relief-cells", "4", "box-blur radius of the relief [2.5-cm soil cells]")
       .Opt("approach-tolerance", "0", "RL approach endpoint tolerance [m] (0: the planner's)")
       .Opt("transport-tolerance", "0.1",
            "RL transport endpoint tolerance [m] (0: the planner's 0.25 m, a circle larger than "
@@ -35,6 +39,8 @@ SimSiteOptions SimSiteOptionsFrom(const Args& args) {
   o.tracker_config = args.Get("tracker-config");
   o.policy = args.Get("policy");
   o.window_scans = std::max(1, int(args.GetInt("window-scans")));
+  o.relief_rms_m = args.GetDouble("relief-rms");
+  o.relief_cells = int(args.GetInt("relief-cells"));
   o.approach_tolerance_m = args.GetDouble("approach-tolerance");
   o.transport_tolerance_m = args.GetDouble("transport-tolerance");
   return o;
@@ -52,7 +58,13 @@ std::unique_ptr<perception::TargetSelector> MakeSelector(const std::string& name
 SimSite::SimSite(const SimSiteOptions& o)
     : opt_(o),
       machine_(hydraulics::LoadMachineParams(o.machine)),
-      soil_params_(soil::LoadSoilParams(o.soil)),
+      soil_params_([&] {
+        soil::SoilParams p = soil::LoadSoilParams(o.soil);
+        p.reset.roughness_rms = o.relief_rms_m;
+        p.reset.roughness_smoothing_cells = o.relief_cells;
+        soil::ValidateSoilParams(p, "--relief-rms/--relief-cells");
+        return p;
+      }()),
       linkage_(machine_.linkage),
       planner_(planning::DefaultPlannerConfig()),
       ik_(core::Kinematics::Default(), planning::BoundsFromLinkage(linkage_, planner_.ik),
@@ -62,6 +74,10 @@ SimSite::SimSite(const SimSiteOptions& o)
       sim_(sim::SimWorld::Default(), machine_, soil_params_) {
   // The dump pose over the truck; its tooth tip is the unloading location of the tracker's
   // transport (this site's truck, not the paper's unloading location).
+  // A selected target beyond reach is approached at the nearest reachable point, however far
+  // (the paper's runs: "executed and raw targets can differ"); the planner's 0.3-m limit is for
+  // single plans, where a far target is more likely a mistake.
+  planner_.pre_dig.max_clip_distance_m = 3.0;
   dump_pivot_ = DumpPivotOverTruck(soil_params_);
   mission::CarryConfig carry;
   carry.dump_pivot_xyz = dump_pivot_;

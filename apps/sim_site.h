@@ -20,6 +20,9 @@ struct SimSiteOptions {
   std::string machine, soil, selector_config, map_config, tracker_config;
   std::string policy;  // empty: scripted approach and transport
   int window_scans = 3;
+  // The reset pile's relief: a hand-levelled pile is not flat (as `record terrain` records).
+  double relief_rms_m = 0.02;
+  int relief_cells = 4;
   double approach_tolerance_m = 0.0, transport_tolerance_m = 0.1;
 };
 

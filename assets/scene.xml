@@ -36,14 +36,16 @@
            diffuse="0.6 0.6 0.6"/>
     <geom name="ground" type="plane" pos="0 0 -1.0" size="6 6 0.1" material="floor"
           contype="1" conaffinity="1"/>
-    <!-- Pool: floor at Z = -1.0, walls 0.45 m high just outside the elevation-map region
-         (X [0.3, 2.0], Y [-0.9, 1.4]), so the maps see soil and floor, not wall tops. The soil
-         grid covers X [0.35, 1.75], Y [-0.85, 1.35]; between it and the walls lies bare floor. -->
+    <!-- Pool: floor at Z = -1.0, walls 0.45 m high 8-10 cm outside the elevation-map region
+         (X [0.3, 2.0], Y [-0.9, 1.4]), so the maps see soil and floor, not wall tops (with the
+         walls 1 cm outside, LiDAR noise put wall-top points into the border cells and Highest
+         chose them). The soil grid covers X [0.35, 1.75], Y [-0.85, 1.35]; between it and the
+         walls lies bare floor. -->
     <body name="pool" pos="1.05 0.25 -1.0">
-      <geom name="pool_wall_front" type="box" pos="0.98 0 0.225" size="0.02 1.20 0.225" material="wall"/>
-      <geom name="pool_wall_back" type="box" pos="-0.78 0 0.1" size="0.02 1.20 0.1" material="wall"/>
-      <geom name="pool_wall_left" type="box" pos="0.10 1.18 0.225" size="0.90 0.02 0.225" material="wall"/>
-      <geom name="pool_wall_right" type="box" pos="0.10 -1.18 0.225" size="0.90 0.02 0.225" material="wall"/>
+      <geom name="pool_wall_front" type="box" pos="1.06 0 0.225" size="0.02 1.28 0.225" material="wall"/>
+      <geom name="pool_wall_back" type="box" pos="-0.78 0 0.1" size="0.02 1.28 0.1" material="wall"/>
+      <geom name="pool_wall_left" type="box" pos="0.14 1.26 0.225" size="0.94 0.02 0.225" material="wall"/>
+      <geom name="pool_wall_right" type="box" pos="0.14 -1.26 0.225" size="0.94 0.02 0.225" material="wall"/>
     </body>
     <body name="terrain" pos="1.05 0.25 -1.0">
       <geom name="soil" type="hfield" hfield="soil" material="soil" contype="1" conaffinity="1"/>

@@ -8,8 +8,11 @@ add_executable(autodig-emulator tools/emulator_main.cc)
 target_link_libraries(autodig-emulator PRIVATE autodig::deploy)
 autodig_compile_options(autodig-emulator)
 
-add_executable(autodig-deploy tools/deploy_main.cc)
-target_link_libraries(autodig-deploy PRIVATE autodig::deploy)
+# The deployment binary runs the same mission code as the simulator (MotionInterface, the RL
+# Tracker, the planner), never the simulator itself.
+add_executable(autodig-deploy tools/deploy_main.cc tools/tracker_commands.cc tools/tool_util.cc)
+target_link_libraries(autodig-deploy PRIVATE autodig::deploy autodig::mission autodig::planning
+                                             autodig::policy)
 autodig_compile_options(autodig-deploy)
 
 # The deployment binary must not pull in the simulator: fail the build if it links anything of it.

@@ -82,6 +82,16 @@ void Stm32Emulator::SetFaultFlags(std::uint32_t flags) {
   fault_flags_ = flags;
 }
 
+void Stm32Emulator::RecordCommands(bool on) {
+  std::lock_guard<std::mutex> lock(mu_);
+  record_ = on;
+  if (on) recorded_.clear();
+}
+std::vector<WireCommand> Stm32Emulator::recorded_commands() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return recorded_;
+}
+
 Stm32Emulator::Snapshot Stm32Emulator::snapshot() const {
   std::lock_guard<std::mutex> lock(mu_);
   Snapshot s;
@@ -157,6 +167,7 @@ void Stm32Emulator::Period(std::uint32_t now_ms) {
     if (line.empty()) continue;
     any = true;
     std::optional<WireCommand> wc = ParseCommand(line, &error);
+    if (wc && record_) recorded_.push_back(*wc);
     if (!wc || wc->aux[0] != 0.0 || wc->aux[1] != 0.0) {
       hydraulics::ControllerRejectMalformed(&ctrl_);
       ++malformed_;

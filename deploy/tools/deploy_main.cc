@@ -1,5 +1,6 @@
 // autodig-deploy: the deployment binary (no simulator, no MuJoCo). Subcommands:
 //   check --port DEV   watch the link, report rate/mode/faults, claim velocity mode with zeros.
+//   move, tasks        the RL Tracker on the machine (tracker_commands.h).
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -11,12 +12,14 @@
 #include "autodig/deploy/serial_port.h"
 #include "autodig/deploy/stm32_machine.h"
 #include "autodig/hydraulics/machine_params.h"
+#include "tool_util.h"
+#include "tracker_commands.h"
 
 namespace {
 
 using autodig::deploy::Stm32Machine;
 
-constexpr const char* kUsage =
+constexpr const char* kUsageHead =
     "usage: autodig-deploy <command> [options]\n"
     "\n"
     "commands:\n"
@@ -26,11 +29,16 @@ constexpr const char* kUsage =
     "      mode with an all-zero command and prints the claim's acknowledgment latency, and\n"
     "      waits for the controller's watchdog to drop back to safe zero. Exit 0 if all is well,\n"
     "      1 on a fault, 2 on a usage error.\n"
+    "\n";
+constexpr const char* kUsageTail =
     "\n"
     "  --help   this text\n";
 
+const std::string kUsage =
+    std::string(kUsageHead) + autodig::deploy::tools::kTrackerUsage + kUsageTail;
+
 int Usage(const std::string& why) {
-  std::fprintf(stderr, "autodig-deploy: %s\n\n%s", why.c_str(), kUsage);
+  std::fprintf(stderr, "autodig-deploy: %s\n\n%s", why.c_str(), kUsage.c_str());
   return 2;
 }
 
@@ -53,7 +61,7 @@ int Check(const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
+      std::fputs(kUsage.c_str(), stdout);
       return 0;
     }
     if (a != "--port" && a != "--duration" && a != "--machine")
@@ -163,12 +171,17 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return Usage("a command is required");
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    std::fputs(kUsage, stdout);
+    std::fputs(kUsage.c_str(), stdout);
     return 0;
   }
   try {
-    if (args[0] == "check") return Check({args.begin() + 1, args.end()});
-    return Usage("unknown command '" + args[0] + "' (known: check)");
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    if (args[0] == "check") return Check(rest);
+    if (args[0] == "move") return autodig::deploy::tools::Move(rest);
+    if (args[0] == "tasks") return autodig::deploy::tools::Tasks(rest);
+    return Usage("unknown command '" + args[0] + "' (known: check, move, tasks)");
+  } catch (const autodig::deploy::tools::UsageError& e) {
+    return Usage(e.what());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "autodig-deploy: %s\n", e.what());
     return 1;

@@ -52,16 +52,26 @@ Scheduler::Scheduler(MotionInterface* motion, const hydraulics::MachineParams& m
       runner_(runner),
       cfg_(std::move(config)) {}
 
-double Scheduler::SurfaceNear(const Eigen::Vector2d& xy, double fallback) const {
-  int ix, iy;
-  if (!last_map_.grid.CellOf(xy.x(), xy.y(), &ix, &iy)) return fallback;
-  // The highest valid surface within one cell (the bucket is wider than a map cell).
-  double z = -1e9;
-  for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx)
-      if (last_map_.grid.Contains(ix + dx, iy + dy) && last_map_.Valid(ix + dx, iy + dy))
-        z = std::max(z, last_map_.Surface(ix + dx, iy + dy));
-  return z > -1e8 ? z : fallback;
+double Scheduler::SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) const {
+  // The mean surface under the dig's path: from the entry (a little beyond the pre-dig point)
+  // along the drag toward the machine, so that a dig into an earlier hole is planned from its
+  // floor, not from its rim.
+  const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
+  const Eigen::Vector2d out = xy - axis;
+  const double r = out.norm();
+  if (r < 1e-6) return fallback;
+  const Eigen::Vector2d u = out / r;
+  double sum = 0;
+  int n = 0;
+  for (int k = 0; k <= 8; ++k) {
+    const Eigen::Vector2d p = xy + u * (0.05 - 0.05 * k);  // +5 cm .. -35 cm radially
+    int ix, iy;
+    if (last_map_.grid.CellOf(p.x(), p.y(), &ix, &iy) && last_map_.Valid(ix, iy)) {
+      sum += last_map_.Surface(ix, iy);
+      ++n;
+    }
+  }
+  return n ? sum / n : fallback;
 }
 
 double Scheduler::NowMachine() {
@@ -167,10 +177,10 @@ MissionReport Scheduler::Run(const MissionIo& io) {
 
     stage(i, "dig");
     // The skill digs where the approach brought the bucket: below the executed pre-dig goal
-    // (the selected target after the pool margin, X >= min_x and reach), at the surface the
-    // last map shows there.
+    // (the selected target after the pool margin, X >= min_x and reach), from the surface the
+    // last map shows along its path.
     r.dig_xy = r.pre_dig.head<2>();
-    r.dig_surface_z = SurfaceNear(r.dig_xy, r.target.z());
+    r.dig_surface_z = SurfaceAlongDig(r.dig_xy, r.target.z());
     const PhaseRun dig =
         RunDigPhase(motion_, cfg_.dig, cfg_.cycle, machine_, ik_, r.dig_xy, r.dig_surface_z);
     r.dig_s = dig.duration_s;

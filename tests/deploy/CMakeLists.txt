@@ -1,8 +1,9 @@
 autodig_add_test(deploy_test
   SOURCES link_protocol_test.cc serial_port_test.cc stm32_machine_test.cc binaries_test.cc
-  DEPS autodig::deploy
+          tracker_commands_test.cc
+  DEPS autodig::deploy autodig::planning autodig::policy
   LABELS deploy)
-# The binaries test runs both tools as processes.
+# The binaries and tracker-command tests run the tools as processes.
 add_dependencies(deploy_test autodig-deploy autodig-emulator)
 target_compile_definitions(deploy_test PRIVATE
   AUTODIG_DEPLOY_BIN="$<TARGET_FILE:autodig-deploy>"

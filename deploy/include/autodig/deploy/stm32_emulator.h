@@ -22,6 +22,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "autodig/deploy/link_protocol.h"
 #include "autodig/deploy/serial_port.h"
@@ -69,6 +70,10 @@ class Stm32Emulator {
   void FreezeSensors(bool frozen);
   void EmitGarbageRow();
   void SetFaultFlags(std::uint32_t flags);
+  // Command recording (tests: what reached the controller): while on, every command line that
+  // parsed is kept, in arrival order. Turning it on clears what was recorded.
+  void RecordCommands(bool on);
+  std::vector<WireCommand> recorded_commands() const;
 
   // What the emulator knows (truth, for tests; the deployment side never sees this).
   struct Snapshot {
@@ -119,6 +124,8 @@ class Stm32Emulator {
   bool header_sent_ = false;
   bool estop_ = false, freeze_ = false, garbage_next_ = false;
   std::uint32_t fault_flags_ = 0;
+  bool record_ = false;
+  std::vector<WireCommand> recorded_;
 };
 
 }  // namespace autodig::deploy

@@ -77,9 +77,9 @@ struct ScoopReport {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();   // raw selected surface point [m]
   Eigen::Vector3d pre_dig = Eigen::Vector3d::Zero();  // executed pre-dig goal [m]
   Eigen::Vector2d dig_xy = Eigen::Vector2d::Zero();   // where the skill digs [m]
-  double dig_surface_z = 0;                           // surface there, from the last map [m]
-  int maps = 0;                                       // maps fed to the selector
-  double selection_s = 0;                             // maps' clock [s]
+  double dig_surface_z = 0;  // mean surface along the dig path, from the last map [m]
+  int maps = 0;              // maps fed to the selector
+  double selection_s = 0;    // maps' clock [s]
   // Motion (machine clock [s]); final distances of the tracker stages [m] (NaN if scripted).
   double approach_s = 0, dig_s = 0, transport_s = 0, dump_s = 0;
   double approach_final_m = std::numeric_limits<double>::quiet_NaN();
@@ -135,8 +135,9 @@ class Scheduler {
 
  private:
   bool Select(const MissionIo& io, ScoopReport* r);
-  // Surface height near `xy` in the last map [m], `fallback` where it has no valid cell.
-  double SurfaceNear(const Eigen::Vector2d& xy, double fallback) const;
+  // Mean surface height of the last map along the dig's radial path at `xy` [m]; `fallback`
+  // where it has no valid cell.
+  double SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) const;
   double NowMachine();
 
   MotionInterface* motion_;
