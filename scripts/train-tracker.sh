@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone: install what is missing, build, train the RL Tracker with the
 # paper's defaults (2M steps, PPO, 80 vectorized MuJoCo environments), then evaluate it on
-# held-out random tasks, on the P01-P10 task file and on the Table II motion protocol.
+# held-out random tasks, on the P01-P10 task file and on the Table II motion protocol, and run
+# a five-scoop mission with it on the simulated site.
 #
 #   scripts/train-tracker.sh [OUT_DIR] [extra `autodig train tracker` options...]
 #
@@ -28,7 +29,11 @@ echo "== P01-P10 task file"
 "$BIN" eval tracker --policy "$OUT/policy.bin" --tasks assets/tasks/p01_p10.yaml --json "$OUT/eval_p01_p10.json"
 echo "== Table II: RL Tracker vs DLS"
 "$BIN" eval motion --policy "$OUT/policy.bin" --json "$OUT/eval_motion.json"
+echo "== a five-scoop mission with the tracker for approach and transport (simulated site)"
+"$BIN" mission run --policy "$OUT/policy.bin" --json "$OUT/mission_run.json" \
+  --png "$OUT/mission_pile.png" || echo "(the mission stopped early; see above)"
 echo
 echo "results in $OUT:"
 echo "  policy.bin (deployable policy), checkpoint.bin (resume), learning_curve.png, progress.csv,"
-echo "  tracker_config.yaml (effective config), eval_tracker.json, eval_p01_p10.json, eval_motion.json"
+echo "  tracker_config.yaml (effective config), eval_tracker.json, eval_p01_p10.json, eval_motion.json,"
+echo "  mission_run.json, mission_pile.png"

@@ -560,3 +560,24 @@ TEST(CliPayloadTest, OnePairWeighsTwoBlocksOfFiveCycles) {
 
 }  // namespace
 }  // namespace autodig::apps::testing
+
+namespace autodig::apps::testing {
+namespace {
+
+TEST(CliSelectionTest, TwoPairsRunOneCycleEachPerSelector) {
+  TempDir dir;
+  const RunResult r = RunCli("eval selection --pairs 2 --json " + (dir / "s.json"), dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const JsonValue j = ParseJson(Slurp(dir / "s.json"));
+  EXPECT_EQ(j["completed_cycles"].num, 4.0);
+  ASSERT_EQ(j["rows"].arr.size(), 2u);
+  EXPECT_EQ(j["rows"][0]["surface"].str, "F");
+  EXPECT_EQ(j["rows"][1]["surface"].str, "D");
+  for (const JsonValue& row : j["rows"].arr) {
+    EXPECT_GT(row["temporal_kg"].num, 1.0);
+    EXPECT_GT(row["highest_kg"].num, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing
