@@ -12,25 +12,12 @@
 #include <string>
 #include <thread>
 
+#include "proc_util.h"
+
 namespace {
 
-struct ProcResult {
-  int status = -1;
-  std::string out;
-};
-
-// Runs a shell command, capturing stdout and stderr together.
-ProcResult Shell(const std::string& cmd) {
-  ProcResult r;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(f);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using autodig::deploy::testing::ProcResult;
+using autodig::deploy::testing::Shell;
 
 // The emulator as a child process; its stdout through a pipe.
 class EmulatorProcess {

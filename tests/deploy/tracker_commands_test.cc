@@ -28,26 +28,13 @@
 #include "autodig/planning/task_file.h"
 #include "autodig/policy/checkpoint.h"
 #include "autodig/policy/tracker.h"
+#include "proc_util.h"
 
 namespace autodig::deploy {
 namespace {
 
-struct ProcResult {
-  int status = -1;
-  std::string out;
-};
-
-ProcResult Shell(const std::string& cmd) {
-  ProcResult r;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(f);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using testing::ProcResult;
+using testing::Shell;
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
