@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "autodig/core/files.h"
+#include "autodig/hydraulics/machine_params.h"
 #include "reference_tasks.h"
 
 int main(int argc, char** argv) {
@@ -10,7 +11,10 @@ int main(int argc, char** argv) {
   const planning::PlannerConfig cfg =
       planning::LoadPlannerConfig(core::AssetPath("planning/planner.yaml"));
   const core::Kinematics& kin = core::Kinematics::Default();
-  const planning::IkSolver ik(kin, planning::BoundsFromKinematics(kin, cfg.ik), cfg.ik);
+  // Starts and goals within the cylinder strokes (the URDF limits carry a small margin).
+  const hydraulics::Linkage linkage(
+      hydraulics::LoadMachineParams(core::AssetPath("machines/training.yaml")).linkage);
+  const planning::IkSolver ik(kin, planning::BoundsFromLinkage(linkage, cfg.ik), cfg.ik);
   planning::SaveTaskFile(planning::BuildReferenceTasks(ik, cfg), out);
   std::printf("wrote %s\n", out.c_str());
   return 0;

@@ -10,6 +10,7 @@
 #include "autodig/core/axes.h"
 #include "autodig/core/config.h"
 #include "autodig/core/files.h"
+#include "autodig/hydraulics/machine_params.h"
 #include "autodig/planning/config.h"
 #include "reference_tasks.h"
 
@@ -138,7 +139,13 @@ TEST(ReferenceTasks, ShippedSetIsConsistentAndReachable) {
   ASSERT_EQ(f.tasks.size(), 10u);
   const PlannerConfig cfg = LoadPlannerConfig(core::AssetPath("planning/planner.yaml"));
   const core::Kinematics& kin = core::Kinematics::Default();
-  const IkSolver ik(kin, BoundsFromKinematics(kin, cfg.ik), cfg.ik);
+  // Within the cylinder strokes of both machine files, not just the URDF limits (which carry a
+  // margin): a start outside would be clamped by the simulator and the emulator alike.
+  const hydraulics::Linkage linkage(
+      hydraulics::LoadMachineParams(core::AssetPath("machines/training.yaml")).linkage);
+  const hydraulics::Linkage real(
+      hydraulics::LoadMachineParams(core::AssetPath("machines/real.yaml")).linkage);
+  const IkSolver ik(kin, BoundsFromLinkage(linkage, cfg.ik), cfg.ik);
   int approach = 0;
   for (std::size_t i = 0; i < 10; ++i) {
     const WaypointTask& t = f.tasks[i];
@@ -152,7 +159,12 @@ TEST(ReferenceTasks, ShippedSetIsConsistentAndReachable) {
     EXPECT_DOUBLE_EQ(w.intermediate_tolerance_m, 0.40);
     EXPECT_DOUBLE_EQ(w.endpoint_tolerance_m, 0.25);
     ASSERT_TRUE(t.initial_joints.has_value());
-    EXPECT_TRUE(ik.bounds().Contains(*t.initial_joints, 1e-9));
+    EXPECT_TRUE(ik.bounds().Contains(*t.initial_joints, 1e-9)) << t.name;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const core::Axis ax = core::Axis(a);
+      EXPECT_GE((*t.initial_joints)[a], real.JointMin(ax) - 1e-9) << t.name << " axis " << a;
+      EXPECT_LE((*t.initial_joints)[a], real.JointMax(ax) + 1e-9) << t.name << " axis " << a;
+    }
     const core::FkResult fk = kin.Fk(*t.initial_joints);
     EXPECT_NEAR((fk.tip - t.initial_tip).norm(), 0.0, 1e-6);
     EXPECT_NEAR(core::AngleDiff(fk.pitch, t.initial_pitch), 0.0, 1e-6);
