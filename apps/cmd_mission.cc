@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "autodig/core/files.h"
+#include "autodig/sim/camera.h"
 #include "autodig/soil/heightmap_image.h"
 #include "cli.h"
 #include "json.h"
@@ -86,7 +87,11 @@ int MissionRun(const std::vector<std::string>& argv) {
       .Opt("reset", "level", "pile reset: level | depression (the central depression)")
       .Opt("seed", "1", "roughness seed of the reset pile and the LiDAR noise")
       .Opt("json", "", "write the run report as JSON")
-      .Opt("png", "", "write the pile's height before | after the run as this PNG");
+      .Opt("png", "", "write the pile's height before | after the run as this PNG")
+      .Opt("video", "", "record the run as FILE.mp4 (or PNG frames into a folder), OSMesa")
+      .Opt("camera", "overview", "video camera: overview | front")
+      .Opt("video-fps", "5", "video frames per second of machine time (at most 20)")
+      .Opt("video-size", "480 360", "video width and height [px] (at most 640 x 480)", 2);
   AddSimSiteOptions(&args);
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
@@ -104,8 +109,43 @@ int MissionRun(const std::vector<std::string>& argv) {
               sc.scoops, args.Get("dig").c_str(), std::string(selector->name()).c_str(),
               site.rl() ? "RL Tracker" : "scripted", args.Get("reset").c_str(),
               (unsigned long long)seed);
+  // Video: a frame every few control periods, the soil heightfield re-uploaded when it changed.
+  std::unique_ptr<sim::CameraRenderer> renderer;
+  std::unique_ptr<sim::FrameWriter> writer;
+  if (args.Has("video")) {
+    const std::string cam_name = args.Get("camera");
+    if (cam_name != "overview" && cam_name != "front")
+      throw std::invalid_argument("--camera: expected overview or front, got '" + cam_name + "'");
+    sim::CameraConfig cc;
+    const auto size = args.GetAll("video-size");
+    cc.width = std::stoi(size[0]);
+    cc.height = std::stoi(size[1]);
+    renderer = std::make_unique<sim::CameraRenderer>(site.sim().model(), cc);
+    const double period = site.sim().machine().control_period_s();
+    const double fps = std::clamp(args.GetDouble("video-fps"), 0.1, 1.0 / period);
+    writer = std::make_unique<sim::FrameWriter>(args.Get("video"), fps, cc.width, cc.height);
+    const int every = std::max(1, int(std::lround(1.0 / (fps * period))));
+    const sim::SceneIndex& ix = site.sim().machine().index();
+    const int cam = cam_name == "front" ? ix.cam_front : ix.cam_overview;
+    auto cycle = std::make_shared<long>(0);
+    auto uploaded = std::make_shared<std::uint64_t>(~0ull);
+    auto img = std::make_shared<sim::RgbImage>();
+    site.set_after_cycle([&, cycle, uploaded, img, every, cam, ix] {
+      if ((*cycle)++ % every != 0) return;
+      if (site.sim().hfield_version() != *uploaded) {
+        renderer->UploadHField(ix.hfield_soil);
+        *uploaded = site.sim().hfield_version();
+      }
+      renderer->Render(site.sim().machine().data(), cam, img.get());
+      writer->Write(*img);
+    });
+  }
   const double wall0 = NowSeconds();
   const mission::MissionReport rep = site.Run(sc, selector.get());
+  if (writer) {
+    writer->Close();
+    std::printf("wrote %s (%d frames)\n", args.Get("video").c_str(), writer->frames());
+  }
   std::printf("\n");
   PrintMissionReport(rep, sc.scoops);
   const double mbe = site.sim().soil().MassBalanceError();

@@ -71,7 +71,8 @@ SimSite::SimSite(const SimSiteOptions& o)
           planner_.ik),
       selector_config_(perception::LoadSelectorConfig(o.selector_config)),
       map_config_(perception::LoadElevationMapConfig(o.map_config)),
-      sim_(sim::SimWorld::Default(), machine_, soil_params_) {
+      sim_(sim::SimWorld::Default(), machine_, soil_params_),
+      machine_hook_(&sim_.machine()) {
   // The dump pose over the truck; its tooth tip is the unloading location of the tracker's
   // transport (this site's truck, not the paper's unloading location).
   // A selected target beyond reach is approached at the nearest reachable point, however far
@@ -117,7 +118,7 @@ bool SimSite::Observe(perception::ElevationMap* map, double* stamp) {
   // The machine keeps its control period while the LiDAR turns (nobody commands it now).
   const int cycles =
       std::max(1, int(std::lround(lidar_->period_s() / sim_.machine().control_period_s())));
-  for (int k = 0; k < cycles; ++k) sim_.machine().Cycle();
+  for (int k = 0; k < cycles; ++k) machine_hook_.Cycle();
   core::MachineState s;
   sim_.machine().Read(&s);
   sim::LidarScan scan;
@@ -138,7 +139,7 @@ mission::MissionReport SimSite::Run(mission::SchedulerConfig sc,
   sc.cycle.carry.dump_pivot_xyz = dump_pivot_;
   sc.approach_tolerance_m = opt_.approach_tolerance_m;
   sc.transport_tolerance_m = opt_.transport_tolerance_m;
-  mission::MotionInterface motion(&sim_.machine(), machine_, sc.cycle.motion);
+  mission::MotionInterface motion(&machine_hook_, machine_, sc.cycle.motion);
   mission::Scheduler scheduler(&motion, machine_, ik_, planner_, selector, runner_.get(), sc);
   mission::MissionIo io;
   io.observe = [this](perception::ElevationMap* m, double* t) { return Observe(m, t); };

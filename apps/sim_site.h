@@ -5,6 +5,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,6 +31,30 @@ struct SimSiteOptions {
 void AddSimSiteOptions(Args* args);
 SimSiteOptions SimSiteOptionsFrom(const Args& args);
 
+// The simulated machine as the scheduler sees it, with a callback after every control period
+// (video frames). Forwards everything else.
+class CycleHookMachine : public core::Machine {
+ public:
+  explicit CycleHookMachine(sim::SimMachine* m) : m_(m) {}
+  std::function<void()> after_cycle;
+  bool Activate(core::CommandMode mode, std::string* why) override {
+    return m_->Activate(mode, why);
+  }
+  void Deactivate() override { m_->Deactivate(); }
+  void SafeZero() override { m_->SafeZero(); }
+  bool Read(core::MachineState* s) override { return m_->Read(s); }
+  bool Write(const core::Command& c) override { return m_->Write(c); }
+  void Cycle() override {
+    m_->Cycle();
+    if (after_cycle) after_cycle();
+  }
+  double control_period_s() const override { return m_->control_period_s(); }
+  std::uint32_t last_command_seq() const override { return m_->last_command_seq(); }
+
+ private:
+  sim::SimMachine* m_;
+};
+
 class SimSite {
  public:
   explicit SimSite(const SimSiteOptions& options);
@@ -43,6 +68,8 @@ class SimSite {
                              bool print_stages = true);
 
   sim::SoilSim& sim() { return sim_; }
+  // Called after every control period of a Run (e.g. to render video frames).
+  void set_after_cycle(std::function<void()> f) { machine_hook_.after_cycle = std::move(f); }
   bool rl() const { return runner_ != nullptr; }
   const hydraulics::MachineParams& machine() const { return machine_; }
   const soil::SoilParams& soil_params() const { return soil_params_; }
@@ -62,6 +89,7 @@ class SimSite {
   perception::SelectorConfig selector_config_;
   perception::ElevationMapConfig map_config_;
   sim::SoilSim sim_;
+  CycleHookMachine machine_hook_;
   std::unique_ptr<sim::Lidar> lidar_;
   std::unique_ptr<perception::ElevationMapBuilder> builder_;
   std::optional<policy::Mlp> mlp_;

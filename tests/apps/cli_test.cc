@@ -581,3 +581,24 @@ TEST(CliSelectionTest, TwoPairsRunOneCycleEachPerSelector) {
 
 }  // namespace
 }  // namespace autodig::apps::testing
+
+namespace autodig::apps::testing {
+namespace {
+
+TEST(CliMissionTest, VideoFramesFollowTheMachineClock) {
+  TempDir dir;
+  const RunResult r = RunCli("mission run --scoops 1 --video " + (dir / "frames") +
+                                 " --video-fps 0.5 --video-size 160 120 --json " + (dir / "m.json"),
+                             dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const JsonValue j = ParseJson(Slurp(dir / "m.json"));
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir / "frames"))
+    frames += e.path().extension() == ".png";
+  // One frame per 2 s of machine time (the selection's observation cycles included).
+  EXPECT_NEAR(frames, j["duration_s"].num / 2.0, 3.0);
+  EXPECT_GT(frames, 10);
+}
+
+}  // namespace
+}  // namespace autodig::apps::testing
