@@ -177,6 +177,26 @@ void PrintMissionReport(const mission::MissionReport& rep, int scoops) {
   std::printf("run: %d/%d scoops, %.2f kg in %.1f s (%.2f kg per completed scoop)\n", done, scoops,
               rep.total_kg, rep.duration_s, done ? rep.total_kg / done : 0.0);
   if (!rep.ok) std::printf("stopped: %s\n", rep.error.c_str());
+  // Handoff times (terminal-zero ack to first-nonzero ack), by the modes they switch between.
+  std::vector<double> t[2][2];  // [from velocity?][to velocity?]
+  for (const auto& r : rep.scoops)
+    for (const auto& h : r.handoffs)
+      if (h.complete() && !h.from.empty() && !h.to.empty())
+        t[h.from_mode == core::CommandMode::kVelocity][h.to_mode == core::CommandMode::kVelocity]
+            .push_back(h.handoff_s());
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return std::nan("");
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const char* name[2] = {"manual", "velocity"};
+  std::printf("handoffs (terminal-zero ack to first-nonzero ack, machine clock):");
+  for (int f = 0; f < 2; ++f)
+    for (int k = 0; k < 2; ++k)
+      if (!t[f][k].empty())
+        std::printf("  %s->%s %zu, median %.0f ms;", name[f], name[k], t[f][k].size(),
+                    1e3 * median(t[f][k]));
+  std::printf("\n");
 }
 
 }  // namespace autodig::apps
