@@ -112,6 +112,33 @@ bool Scheduler::Select(const MissionIo& io, ScoopReport* r) {
   return false;
 }
 
+PhaseRun Scheduler::RunSkill(DigSkill* skill) {
+  // RunOwnedLoop's controller shape; reaching the skill's step cap ends the dig normally.
+  struct Adapter {
+    DigSkill* skill;
+    MotionInterface* motion;
+    int steps = 0;
+    void Start() {
+      core::MachineState s;
+      motion->Read(&s);
+      skill->Start(s);
+      steps = 0;
+    }
+    core::Command Step(const core::MachineState& s) {
+      ++steps;
+      return skill->Step(s);
+    }
+    bool done() const { return skill->done() || steps > skill->max_steps(); }
+  } adapter{skill, motion_};
+  PhaseRun out;
+  const LoopRun r = RunOwnedLoop(motion_, skill->name(), core::CommandMode::kNormalized, &adapter,
+                                 skill->max_steps() + 2, "the dig skill did not finish");
+  out.duration_s = r.duration_s;
+  out.ok = r.ok;
+  if (!r.ok) out.error = std::string(skill->name()) + ": " + r.error;
+  return out;
+}
+
 MissionReport Scheduler::Run(const MissionIo& io) {
   MissionReport out;
   const double t_start = NowMachine();
@@ -181,8 +208,9 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     // last map shows along its path.
     r.dig_xy = r.pre_dig.head<2>();
     r.dig_surface_z = SurfaceAlongDig(r.dig_xy, r.target.z());
-    const PhaseRun dig =
-        RunDigPhase(motion_, cfg_.dig, cfg_.cycle, machine_, ik_, r.dig_xy, r.dig_surface_z);
+    const PhaseRun dig = skill_ ? RunSkill(skill_)
+                                : RunDigPhase(motion_, cfg_.dig, cfg_.cycle, machine_, ik_,
+                                              r.dig_xy, r.dig_surface_z);
     r.dig_s = dig.duration_s;
     r.dig_stages = dig.stages;
     if (!dig.ok) {

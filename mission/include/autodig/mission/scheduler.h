@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "autodig/mission/dig_cycle.h"
+#include "autodig/mission/dig_skill.h"
 #include "autodig/mission/motion_interface.h"
 #include "autodig/mission/tracker_motion.h"
 #include "autodig/perception/elevation_map.h"
@@ -133,12 +134,16 @@ class Scheduler {
   // zero or released with a confirmed zero).
   MissionReport Run(const MissionIo& io);
 
+  // Digs with `skill` (not owned; null: config.dig) from the next scoop on.
+  void set_dig_skill(DigSkill* skill) { skill_ = skill; }
+
  private:
   bool Select(const MissionIo& io, ScoopReport* r);
   // Mean surface height of the last map along the dig's radial path at `xy` [m]; `fallback`
   // where it has no valid cell.
   double SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) const;
   double NowMachine();
+  PhaseRun RunSkill(DigSkill* skill);
 
   MotionInterface* motion_;
   hydraulics::MachineParams machine_;
@@ -148,6 +153,7 @@ class Scheduler {
   policy::TrackerRunner* runner_;
   SchedulerConfig cfg_;
   perception::ElevationMap last_map_;
+  DigSkill* skill_ = nullptr;
 };
 
 }  // namespace autodig::mission
