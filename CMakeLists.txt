@@ -34,6 +34,17 @@ if(AUTODIG_SIM)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 endif()
 
+# libtorch (ACT policy, model and trainer): required with the simulator, optional for deploy.
+if(AUTODIG_SIM)
+  find_package(Torch REQUIRED)
+else()
+  find_package(Torch QUIET)
+endif()
+option(AUTODIG_ACT "Build the ACT digging policy (libtorch)" ${Torch_FOUND})
+if(AUTODIG_ACT AND NOT Torch_FOUND)
+  message(FATAL_ERROR "AUTODIG_ACT is ON but libtorch was not found (install libtorch-dev)")
+endif()
+
 # Developer aid: folders to leave out of this build tree (e.g. one that is mid-edit).
 set(AUTODIG_SKIP_DIRS "" CACHE STRING "Library folders to skip (semicolon list)")
 

@@ -6,6 +6,7 @@ PACKAGES=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libnlopt-cxx-dev libopencv-dev
   libmujoco-dev libqhull-dev libosmesa6-dev libhdf5-dev
   libgtest-dev libbenchmark-dev
+  libtorch-dev libopenblas0-openmp
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

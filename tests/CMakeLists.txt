@@ -1,7 +1,7 @@
 include(GoogleTest)
 set(AUTODIG_SKIP_TESTS "" CACHE STRING "Test folders to skip (semicolon list; developer aid)")
 # One folder per library; each is added when both the library and its tests exist.
-foreach(dir core hydraulics perception planning policy mission deploy sim soil envs training eval apps)
+foreach(dir core hydraulics perception planning policy mission deploy sim soil envs training act eval apps)
   if(dir IN_LIST AUTODIG_SKIP_TESTS OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     continue()
   endif()

@@ -8,3 +8,8 @@ add_dependencies(apps_cli_test autodig)
 autodig_add_test(apps_train_eval_test SOURCES train_eval_test.cc DEPS autodig::core)
 target_compile_definitions(apps_train_eval_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_train_eval_test autodig)
+
+# ACT demonstrations: record two episodes, resume (reads the files through training's reader).
+autodig_add_test(apps_record_demos_test SOURCES record_demos_test.cc DEPS autodig::training)
+target_compile_definitions(apps_record_demos_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
+add_dependencies(apps_record_demos_test autodig)
