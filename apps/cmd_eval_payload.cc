@@ -21,10 +21,10 @@ const std::vector<Eigen::Vector2d> kCatalog{
     {1.1, 0.55}, {1.1, 0.25}, {1.1, -0.05}, {1.1, -0.35}, {1.1, -0.60}};
 
 mission::DigMethod Method(const std::string& name, const char* flag) {
-  if (name == "reference") return mission::DigMethod::kReferenceDig;
+  if (name == "reference" || name == "act") return mission::DigMethod::kReferenceDig;
   if (name == "fixed") return mission::DigMethod::kFixedDig;
-  throw std::invalid_argument(std::string(flag) + ": expected reference or fixed, got '" + name +
-                              "'");
+  throw std::invalid_argument(std::string(flag) + ": expected reference, fixed or act, got '" +
+                              name + "'");
 }
 
 int EvalPayload(const std::vector<std::string>& argv) {
@@ -34,7 +34,8 @@ int EvalPayload(const std::vector<std::string>& argv) {
             "weighed; block totals, mean per cycle, block differences and the exploratory 95%\n"
             "interval over all n^n paired bootstrap resamples (the paper's table).");
   args.Opt("pairs", "4", "paired blocks (the paper: 4)")
-      .Opt("a", "reference", "method A: reference (scripted operator dig, standing in for ACT)")
+      .Opt("a", "reference",
+           "method A: reference (scripted operator dig) | act (ACT, with --act-policy) | fixed")
       .Opt("b", "fixed", "method B: fixed (the paper's Fixed Dig)")
       .Opt("seed", "1", "seed of pair 1's pile (pair i: seed + i - 1, the same for both blocks)")
       .Opt("json", "", "write the study as JSON")
@@ -63,13 +64,14 @@ int EvalPayload(const std::vector<std::string>& argv) {
       sc.dig = is_a ? ma : mb;
       site.Reset("level", seed + std::uint64_t(p));
       mission::CatalogTargets catalog(kCatalog);
-      const mission::MissionReport rep = site.Run(sc, &catalog, /*print_stages=*/false);
+      const bool act = (is_a ? args.Get("a") : args.Get("b")) == "act";
+      const mission::MissionReport rep = site.Run(sc, &catalog, /*print_stages=*/false, act);
       eval::Block& block = is_a ? blocks_a[p] : blocks_b[p];
       for (const auto& r : rep.scoops)
         if (r.ok) block.push_back(r.payload_kg);
       incomplete += sc.scoops - int(block.size());
       std::printf("  pair %d block %s (%s):", p + 1, is_a ? "A" : "B",
-                  mission::DigMethodName(sc.dig));
+                  (is_a ? args.Get("a") : args.Get("b")).c_str());
       for (double v : block) std::printf(" %5.2f", v);
       if (args.GetBool("verbose"))
         for (const auto& sr : rep.scoops) {

@@ -17,9 +17,9 @@ namespace autodig::apps {
 namespace {
 
 mission::DigMethod ParseDig(const std::string& dig) {
-  if (dig == "reference") return mission::DigMethod::kReferenceDig;
+  if (dig == "reference" || dig == "act") return mission::DigMethod::kReferenceDig;
   if (dig == "fixed") return mission::DigMethod::kFixedDig;
-  throw std::invalid_argument("--dig: expected reference or fixed, got '" + dig + "'");
+  throw std::invalid_argument("--dig: expected reference, fixed or act, got '" + dig + "'");
 }
 
 void WriteMissionJson(const std::string& path, const mission::MissionReport& rep,
@@ -82,7 +82,9 @@ int MissionRun(const std::vector<std::string>& argv) {
             "one reset pile without leveling. Approach and transport are the RL Tracker with\n"
             "--policy, else the scripted joint-space motions.");
   args.Opt("scoops", "5", "scoops in the run")
-      .Opt("dig", "reference", "dig skill: reference (scripted operator dig) | fixed (Fixed Dig)")
+      .Opt("dig", "reference",
+           "dig skill: reference (scripted operator dig) | fixed (Fixed Dig) | act (ACT, with "
+           "--act-policy)")
       .Opt("selector", "temporal", "target selector: temporal | spatial | highest")
       .Opt("reset", "level", "pile reset: level | depression (the central depression)")
       .Opt("seed", "1", "roughness seed of the reset pile and the LiDAR noise")
@@ -141,7 +143,8 @@ int MissionRun(const std::vector<std::string>& argv) {
     });
   }
   const double wall0 = NowSeconds();
-  const mission::MissionReport rep = site.Run(sc, selector.get());
+  const mission::MissionReport rep =
+      site.Run(sc, selector.get(), /*print_stages=*/true, args.Get("dig") == "act");
   if (writer) {
     writer->Close();
     std::printf("wrote %s (%d frames)\n", args.Get("video").c_str(), writer->frames());

@@ -7,6 +7,9 @@
 #include "autodig/core/files.h"
 #include "autodig/perception/machine_bodies.h"
 #include "site.h"
+#ifdef AUTODIG_HAS_ACT
+#include "act_skill.h"
+#endif
 #include "tracker_setup.h"
 
 namespace autodig::apps {
@@ -19,6 +22,7 @@ void AddSimSiteOptions(Args* args) {
       .Opt("map-config", core::AssetPath("perception/elevation_map.yaml"), "elevation-map config")
       .Opt("tracker-config", core::AssetPath("training/tracker.yaml"),
            "tracker config (episode length and action smoothing the policy was trained with)")
+      .Opt("act-policy", "", "ACT policy checkpoint for --dig act (runs/act/act_policy.ckpt)")
       .Opt("window-scans", "3", "LiDAR scans per elevation map")
       .Opt("relief-rms", "0.02",
            "RMS of the reset pile's hand-levelled relief [m] (as `record terrain`; a raked pile "
@@ -38,6 +42,7 @@ SimSiteOptions SimSiteOptionsFrom(const Args& args) {
   o.map_config = args.Get("map-config");
   o.tracker_config = args.Get("tracker-config");
   o.policy = args.Get("policy");
+  o.act_policy = args.Get("act-policy");
   o.window_scans = std::max(1, int(args.GetInt("window-scans")));
   o.relief_rms_m = args.GetDouble("relief-rms");
   o.relief_cells = int(args.GetInt("relief-cells"));
@@ -88,6 +93,15 @@ SimSite::SimSite(const SimSiteOptions& o)
   const Eigen::Vector3d tip = path.poses.back().tip;
   planner_.waypoints.unload_xyz_m = {tip.x(), tip.y(), tip.z()};
   builder_ = std::make_unique<perception::ElevationMapBuilder>(map_config_);
+  if (!o.act_policy.empty()) {
+#ifdef AUTODIG_HAS_ACT
+    auto policy = std::make_shared<act::ActPolicy>(act::ActPolicy::Load(o.act_policy));
+    act_skill_ = std::make_unique<SimActSkill>(policy.get(), &sim_);
+    act_policy_ = policy;
+#else
+    throw std::invalid_argument("--act-policy: this build has no ACT (configure with libtorch)");
+#endif
+  }
   if (!o.policy.empty()) {
     mlp_ = LoadTrackerPolicy(o.policy);
     const TrackerTrainConfig tc = LoadTrackerTrainConfig(o.tracker_config);
@@ -134,13 +148,17 @@ bool SimSite::Observe(perception::ElevationMap* map, double* stamp) {
 }
 
 mission::MissionReport SimSite::Run(mission::SchedulerConfig sc,
-                                    perception::TargetSelector* selector, bool print_stages) {
+                                    perception::TargetSelector* selector, bool print_stages,
+                                    bool use_act) {
+  if (use_act && !act_skill_)
+    throw std::invalid_argument("the act dig skill needs --act-policy CKPT");
   if (!lidar_) throw std::logic_error("SimSite::Run before Reset");
   sc.cycle.carry.dump_pivot_xyz = dump_pivot_;
   sc.approach_tolerance_m = opt_.approach_tolerance_m;
   sc.transport_tolerance_m = opt_.transport_tolerance_m;
   mission::MotionInterface motion(&machine_hook_, machine_, sc.cycle.motion);
   mission::Scheduler scheduler(&motion, machine_, ik_, planner_, selector, runner_.get(), sc);
+  if (use_act) scheduler.set_dig_skill(act_skill_.get());
   mission::MissionIo io;
   io.observe = [this](perception::ElevationMap* m, double* t) { return Observe(m, t); };
   io.weigh = [this] { return sim_.soil().ScaleReading(); };

@@ -19,7 +19,8 @@ namespace autodig::apps {
 
 struct SimSiteOptions {
   std::string machine, soil, selector_config, map_config, tracker_config;
-  std::string policy;  // empty: scripted approach and transport
+  std::string policy;      // empty: scripted approach and transport
+  std::string act_policy;  // ACT checkpoint for the "act" dig skill (needs AUTODIG_ACT)
   int window_scans = 3;
   // The reset pile's relief: a hand-levelled pile is not flat (as `record terrain` records).
   double relief_rms_m = 0.02;
@@ -65,7 +66,9 @@ class SimSite {
   // Runs `config.scoops` cycles with `selector` (config.cycle's carry is set to this site's
   // dump pose and the tracker tolerances to the options').
   mission::MissionReport Run(mission::SchedulerConfig config, perception::TargetSelector* selector,
-                             bool print_stages = true);
+                             bool print_stages = true, bool use_act = false);
+  // An ACT policy was given (--act-policy) and this build has ACT.
+  bool has_act() const { return act_skill_ != nullptr; }
 
   sim::SoilSim& sim() { return sim_; }
   // Called after every control period of a Run (e.g. to render video frames).
@@ -99,6 +102,8 @@ class SimSite {
   std::deque<perception::PointCloud> recent_;
   std::uint64_t scan_index_ = 0;
   std::vector<float> before_;
+  std::shared_ptr<void> act_policy_;  // act::ActPolicy (type-erased: builds without ACT)
+  std::unique_ptr<mission::DigSkill> act_skill_;
 };
 
 // "temporal" | "spatial" | "highest".

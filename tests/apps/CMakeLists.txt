@@ -13,3 +13,10 @@ add_dependencies(apps_train_eval_test autodig)
 autodig_add_test(apps_record_demos_test SOURCES record_demos_test.cc DEPS autodig::training)
 target_compile_definitions(apps_record_demos_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_record_demos_test autodig)
+
+# ACT commands end to end (record, train, resume, evaluate, dig in the mission); needs libtorch.
+if(TARGET autodig_act_training)
+  autodig_add_test(apps_act_test SOURCES act_cli_test.cc DEPS autodig::core)
+  target_compile_definitions(apps_act_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
+  add_dependencies(apps_act_test autodig)
+endif()
