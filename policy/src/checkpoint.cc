@@ -11,15 +11,6 @@ namespace {
 constexpr char kMagic[8] = {'A', 'U', 'T', 'O', 'D', 'I', 'G', 'P'};
 constexpr std::size_t kHeader = 8 + 4 + 8;
 
-std::uint64_t Fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 void CheckFinite(const std::vector<float>& v, const std::string& name, const char* what) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
@@ -59,6 +50,23 @@ void Validate(const Checkpoint& c, const std::string& name) {
 }
 
 }  // namespace
+
+std::uint64_t Fnv1a(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string ReadCheckpointBytes(const std::string& path) {
+  try {
+    return core::ReadFile(path);
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(e.what());
+  }
+}
 
 std::string EncodeCheckpoint(const Checkpoint& c) {
   Validate(c, "checkpoint being written");
@@ -134,13 +142,7 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& ckpt) {
 }
 
 Checkpoint ReadCheckpoint(const std::string& path) {
-  std::string bytes;
-  try {
-    bytes = core::ReadFile(path);
-  } catch (const std::runtime_error& e) {
-    throw CheckpointError(e.what());
-  }
-  return DecodeCheckpoint(bytes, path);
+  return DecodeCheckpoint(ReadCheckpointBytes(path), path);
 }
 
 Mlp MakeMlp(const Checkpoint& c) {

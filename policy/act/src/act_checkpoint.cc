@@ -15,15 +15,6 @@ namespace {
 constexpr char kMagic[8] = {'A', 'U', 'T', 'O', 'D', 'I', 'G', 'A'};
 constexpr std::size_t kHeader = 8 + 4 + 8;
 
-std::uint64_t Fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 void CheckFinite(const std::vector<float>& v, const std::string& name, const std::string& what) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
@@ -109,7 +100,7 @@ std::string EncodeActCheckpoint(const ActCheckpoint& c) {
   out.U32(kActCheckpointVersion);
   out.U64(p.bytes().size());
   out.Raw(p.bytes().data(), p.bytes().size());
-  out.U64(Fnv1a(p.bytes()));
+  out.U64(policy::Fnv1a(p.bytes()));
   return std::move(out.bytes());
 }
 
@@ -131,7 +122,8 @@ ActCheckpoint DecodeActCheckpoint(std::string_view bytes, const std::string& nam
   std::string_view payload = bytes.substr(kHeader, size);
   std::uint64_t sum;
   std::memcpy(&sum, bytes.data() + kHeader + size, 8);
-  if (sum != Fnv1a(payload)) throw CheckpointError(name + ": checksum mismatch (file corrupted)");
+  if (sum != policy::Fnv1a(payload))
+    throw CheckpointError(name + ": checksum mismatch (file corrupted)");
 
   policy::ByteReader r(payload, name);
   const std::string schema = r.Str();
@@ -171,13 +163,7 @@ void SaveActCheckpoint(const std::string& path, const ActCheckpoint& c) {
 }
 
 ActCheckpoint ReadActCheckpoint(const std::string& path) {
-  std::string bytes;
-  try {
-    bytes = core::ReadFile(path);
-  } catch (const std::runtime_error& e) {
-    throw CheckpointError(e.what());
-  }
-  return DecodeActCheckpoint(bytes, path);
+  return DecodeActCheckpoint(policy::ReadCheckpointBytes(path), path);
 }
 
 }  // namespace autodig::act

@@ -60,6 +60,11 @@ Mlp MakeMlp(const Checkpoint& ckpt);
 // Reads a checkpoint and checks its contract against `expected` (name, obs_dim, act_dim).
 Mlp LoadPolicy(const std::string& path, const ObservationContract& expected);
 
+// FNV-1a (64-bit) of `s`: the checksum of every autodig checkpoint format.
+std::uint64_t Fnv1a(std::string_view s);
+// The bytes of `path`; an I/O failure is a CheckpointError naming the file.
+std::string ReadCheckpointBytes(const std::string& path);
+
 // Little helpers for writing/reading the opaque sections with the same truncation checks.
 class ByteWriter {
  public:
