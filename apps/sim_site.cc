@@ -28,7 +28,10 @@ void AddSimSiteOptions(Args* args) {
            "RMS of the reset pile's hand-levelled relief [m] (as `record terrain`; a raked pile "
            "is not flat, and the selectors need its slopes)")
       .Opt("relief-cells", "4", "box-blur radius of the relief [2.5-cm soil cells]")
-      .Opt("approach-tolerance", "0", "RL approach endpoint tolerance [m] (0: the planner's)")
+      .Opt("approach-tolerance", "0.05",
+           "RL approach endpoint tolerance [m] (0: the planner's 0.25 m). The tracker is trained "
+           "on 2-cm moves too; placing the bucket at the pre-dig pose, where ACT's demonstrations "
+           "start, took ACT from 4.59 to 6.04 kg per cycle")
       .Opt("transport-tolerance", "0.1",
            "RL transport endpoint tolerance [m] (0: the planner's 0.25 m, a circle larger than "
            "the truck bed: measured, 2.7 of 5.6-7.0 kg land in the truck)");

@@ -25,7 +25,7 @@ struct SimSiteOptions {
   // The reset pile's relief: a hand-levelled pile is not flat (as `record terrain` records).
   double relief_rms_m = 0.02;
   int relief_cells = 4;
-  double approach_tolerance_m = 0.0, transport_tolerance_m = 0.1;
+  double approach_tolerance_m = 0.05, transport_tolerance_m = 0.1;
 };
 
 // Registers the site's options on `args` (defaults: the shipped assets).

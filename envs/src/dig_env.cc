@@ -102,10 +102,29 @@ const DigObservation& DigEnv::Reset(std::uint64_t seed) {
                              std::to_string(kMaxTargetDraws) + " draws (last: " + pre.reason + ")");
   t.pre_dig_q = pre.q;
   t.pre_dig_tip = pre.tip;
+  // The start: the pre-dig pose, perturbed as a tracker's approach leaves it (a reachable
+  // perturbation; the exact pose if none of a few draws is).
+  if (config_.start_tip_jitter_m > 0 || config_.start_pitch_jitter_deg > 0) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double pitch0 = ik_->kinematics().Fk(pre.q).pitch;
+    for (int k = 0; k < 10; ++k) {
+      Eigen::Vector3d d;
+      do d = {u(rng), u(rng), u(rng)};
+      while (d.squaredNorm() > 1.0);
+      const double pitch = pitch0 + core::DegToRad(config_.start_pitch_jitter_deg) * u(rng);
+      const planning::IkResult r =
+          ik_->Solve(pre.tip + config_.start_tip_jitter_m * d, pitch, pre.q);
+      if (r.position_reachable) {
+        t.pre_dig_q = r.q;
+        t.pre_dig_tip = r.tip;
+        break;
+      }
+    }
+  }
   task_ = t;
 
   sim::SimMachine& m = sim_->machine();
-  m.ResetJoints(pre.q);
+  m.ResetJoints(t.pre_dig_q);
   std::string why;
   if (!m.Activate(core::CommandMode::kNormalized, &why))
     throw std::runtime_error("DigEnv::Reset: manual mode claim failed: " + why);

@@ -74,6 +74,11 @@ double Scheduler::SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) co
   return n ? sum / n : fallback;
 }
 
+bool Scheduler::Within(const TrackerMotionResult& m, double tolerance_m) {
+  // Only a run that merely ran out of time counts (not a fault or a refused observation).
+  return m.error.rfind("time limit", 0) == 0 && m.final_distance_m <= tolerance_m;
+}
+
 double Scheduler::NowMachine() {
   core::MachineState s;
   motion_->Read(&s);
@@ -184,7 +189,8 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.approach_s = m.duration_s;
       r.approach_final_m = m.final_distance_m;
-      if (!m.ok) {
+      // A tighter tolerance is what the tracker aims for; the plan's own is what it must meet.
+      if (!m.ok && !Within(m, plan.waypoints.endpoint_tolerance_m)) {
         r.error = "approach (RL Tracker): " + m.error;
         finish(false);
         break;
@@ -234,7 +240,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.transport_s = m.duration_s;
       r.transport_final_m = m.final_distance_m;
-      if (!m.ok) {
+      if (!m.ok && !Within(m, tp.waypoints.endpoint_tolerance_m)) {
         r.error = "transport (RL Tracker): " + m.error;
         finish(false);
         break;

@@ -52,6 +52,14 @@ struct DigEnvConfig {
   int image_width = 160, image_height = 120;
   bool render = true;
   bool shadows = true;
+  // Where the episode starts: the pre-dig pose with its tooth tip moved by up to
+  // start_tip_jitter_m (uniform in a ball) and its pitch by up to start_pitch_jitter_deg
+  // (uniform), as the RL Tracker's approach ends anywhere within its 0.25-m endpoint tolerance
+  // and at its own pitch; 0 and 0 (default): exactly the pre-dig pose. (With 0.15 m / 20 deg
+  // the scripted demonstrator no longer fits its dig and lift in the 130-step cap on every
+  // seed: the recorder then skips those episodes.)
+  double start_tip_jitter_m = 0.0;
+  double start_pitch_jitter_deg = 0.0;
   // Episode cap [control periods] (paper: ACT terminates at a 130-step cap).
   int max_steps = 130;
   // Sensor model; its seed is replaced by a per-episode seed drawn from Reset's seed.
@@ -73,6 +81,8 @@ struct DigEnvConfig {
     a->Visit("image_height", &image_height, 1, 480);
     a->Visit("render", &render);
     a->Visit("shadows", &shadows);
+    a->Visit("start_tip_jitter_m", &start_tip_jitter_m, 0.0, 0.5);
+    a->Visit("start_pitch_jitter_deg", &start_pitch_jitter_deg, 0.0, 90.0);
     a->Visit("max_steps", &max_steps, 1, 100000);
     a->Visit("proprio", &proprio);
   }

@@ -34,10 +34,11 @@ struct SchedulerConfig {
   double selection_timeout_s = 8.0;
   double selection_retry_s = 12.0;
   DigMethod dig = DigMethod::kReferenceDig;
-  // Endpoint tolerances of the tracker's approach and transport [m] (0: the planner's, 0.25 m).
-  // The policy is trained on 2-cm precise moves as well, so it can place the bucket closer
-  // than the tolerance of the paper's motion protocols where the site needs it (the dump over
-  // a truck bed smaller than that circle).
+  // Endpoint tolerances the tracker's approach and transport aim for [m] (0: the planner's,
+  // 0.25 m). The policy is trained on 2-cm precise moves as well, so it can place the bucket
+  // closer than the tolerance of the paper's motion protocols where the site needs it (the dump
+  // over a truck bed smaller than that circle; ACT's start). A run that times out within the
+  // planner's tolerance still completes the stage.
   double approach_tolerance_m = 0.0;
   double transport_tolerance_m = 0.0;
   DigCycleConfig cycle;
@@ -143,6 +144,8 @@ class Scheduler {
   // where it has no valid cell.
   double SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) const;
   double NowMachine();
+  // The tracker stopped at its time limit within `tolerance_m` of the final waypoint.
+  static bool Within(const TrackerMotionResult& m, double tolerance_m);
   PhaseRun RunSkill(DigSkill* skill);
 
   MotionInterface* motion_;
