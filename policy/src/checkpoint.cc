@@ -9,7 +9,6 @@ namespace autodig::policy {
 namespace {
 
 constexpr char kMagic[8] = {'A', 'U', 'T', 'O', 'D', 'I', 'G', 'P'};
-constexpr std::size_t kHeader = 8 + 4 + 8;
 
 void CheckFinite(const std::vector<float>& v, const std::string& name, const char* what) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -51,6 +50,42 @@ void Validate(const Checkpoint& c, const std::string& name) {
 
 }  // namespace
 
+std::string FramePayload(const char (&magic)[8], std::uint32_t version,
+                         const std::string& payload) {
+  ByteWriter out;
+  out.Raw(magic, sizeof magic);
+  out.U32(version);
+  out.U64(payload.size());
+  out.Raw(payload.data(), payload.size());
+  out.U64(Fnv1a(payload));
+  return std::move(out.bytes());
+}
+
+std::string_view UnframePayload(std::string_view bytes, const char (&magic)[8],
+                                std::uint32_t version, const std::string& name,
+                                const std::string& kind, const std::string& version_label) {
+  constexpr std::size_t kHeader = 8 + 4 + 8;
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), magic, 8) != 0)
+    throw CheckpointError(name + ": not an autodig " + kind + " (bad magic)");
+  ByteReader h(bytes.substr(8), name);
+  const std::uint32_t found = h.U32();
+  if (found != version)
+    throw CheckpointError(name + ": " + version_label + " format version " + std::to_string(found) +
+                          ", this build reads version " + std::to_string(version));
+  const std::uint64_t size = h.U64();
+  if (bytes.size() < kHeader + 8 || size > bytes.size() - kHeader - 8)
+    throw CheckpointError(name + ": truncated (payload of " + std::to_string(size) +
+                          " bytes declared, file has " + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.size() != kHeader + size + 8)
+    throw CheckpointError(name + ": " + std::to_string(bytes.size() - kHeader - size - 8) +
+                          " trailing bytes after the checkpoint");
+  const std::string_view payload = bytes.substr(kHeader, size);
+  std::uint64_t sum;
+  std::memcpy(&sum, bytes.data() + kHeader + size, 8);
+  if (sum != Fnv1a(payload)) throw CheckpointError(name + ": checksum mismatch (file corrupted)");
+  return payload;
+}
+
 std::uint64_t Fnv1a(std::string_view s) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
@@ -86,35 +121,12 @@ std::string EncodeCheckpoint(const Checkpoint& c) {
     p.Str(k);
     p.Str(v);
   }
-  ByteWriter out;
-  out.Raw(kMagic, sizeof kMagic);
-  out.U32(kCheckpointVersion);
-  out.U64(p.bytes().size());
-  out.Raw(p.bytes().data(), p.bytes().size());
-  out.U64(Fnv1a(p.bytes()));
-  return std::move(out.bytes());
+  return FramePayload(kMagic, kCheckpointVersion, p.bytes());
 }
 
 Checkpoint DecodeCheckpoint(std::string_view bytes, const std::string& name) {
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
-    throw CheckpointError(name + ": not an autodig policy checkpoint (bad magic)");
-  ByteReader h(bytes.substr(8), name);
-  const std::uint32_t version = h.U32();
-  if (version != kCheckpointVersion)
-    throw CheckpointError(name + ": checkpoint format version " + std::to_string(version) +
-                          ", this build reads version " + std::to_string(kCheckpointVersion));
-  const std::uint64_t size = h.U64();
-  if (bytes.size() < kHeader + 8 || size > bytes.size() - kHeader - 8)
-    throw CheckpointError(name + ": truncated (payload of " + std::to_string(size) +
-                          " bytes declared, file has " + std::to_string(bytes.size()) + " bytes)");
-  if (bytes.size() != kHeader + size + 8)
-    throw CheckpointError(name + ": " + std::to_string(bytes.size() - kHeader - size - 8) +
-                          " trailing bytes after the checkpoint");
-  std::string_view payload = bytes.substr(kHeader, size);
-  std::uint64_t sum;
-  std::memcpy(&sum, bytes.data() + kHeader + size, 8);
-  if (sum != Fnv1a(payload)) throw CheckpointError(name + ": checksum mismatch (file corrupted)");
-
+  const std::string_view payload =
+      UnframePayload(bytes, kMagic, kCheckpointVersion, name, "policy checkpoint", "checkpoint");
   ByteReader r(payload, name);
   Checkpoint c;
   c.contract.name = r.Str();

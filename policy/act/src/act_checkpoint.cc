@@ -13,7 +13,6 @@ namespace autodig::act {
 namespace {
 
 constexpr char kMagic[8] = {'A', 'U', 'T', 'O', 'D', 'I', 'G', 'A'};
-constexpr std::size_t kHeader = 8 + 4 + 8;
 
 void CheckFinite(const std::vector<float>& v, const std::string& name, const std::string& what) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -95,36 +94,12 @@ std::string EncodeActCheckpoint(const ActCheckpoint& c) {
     p.Str(k);
     p.Str(v);
   }
-  policy::ByteWriter out;
-  out.Raw(kMagic, sizeof kMagic);
-  out.U32(kActCheckpointVersion);
-  out.U64(p.bytes().size());
-  out.Raw(p.bytes().data(), p.bytes().size());
-  out.U64(policy::Fnv1a(p.bytes()));
-  return std::move(out.bytes());
+  return policy::FramePayload(kMagic, kActCheckpointVersion, p.bytes());
 }
 
 ActCheckpoint DecodeActCheckpoint(std::string_view bytes, const std::string& name) {
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
-    throw CheckpointError(name + ": not an autodig ACT checkpoint (bad magic)");
-  policy::ByteReader h(bytes.substr(8), name);
-  const std::uint32_t version = h.U32();
-  if (version != kActCheckpointVersion)
-    throw CheckpointError(name + ": ACT checkpoint format version " + std::to_string(version) +
-                          ", this build reads version " + std::to_string(kActCheckpointVersion));
-  const std::uint64_t size = h.U64();
-  if (bytes.size() < kHeader + 8 || size > bytes.size() - kHeader - 8)
-    throw CheckpointError(name + ": truncated (payload of " + std::to_string(size) +
-                          " bytes declared, file has " + std::to_string(bytes.size()) + " bytes)");
-  if (bytes.size() != kHeader + size + 8)
-    throw CheckpointError(name + ": " + std::to_string(bytes.size() - kHeader - size - 8) +
-                          " trailing bytes after the checkpoint");
-  std::string_view payload = bytes.substr(kHeader, size);
-  std::uint64_t sum;
-  std::memcpy(&sum, bytes.data() + kHeader + size, 8);
-  if (sum != policy::Fnv1a(payload))
-    throw CheckpointError(name + ": checksum mismatch (file corrupted)");
-
+  const std::string_view payload = policy::UnframePayload(bytes, kMagic, kActCheckpointVersion,
+                                                          name, "ACT checkpoint", "ACT checkpoint");
   policy::ByteReader r(payload, name);
   const std::string schema = r.Str();
   if (schema != kActSchema)

@@ -60,6 +60,16 @@ Mlp MakeMlp(const Checkpoint& ckpt);
 // Reads a checkpoint and checks its contract against `expected` (name, obs_dim, act_dim).
 Mlp LoadPolicy(const std::string& path, const ObservationContract& expected);
 
+// The frame every autodig checkpoint format shares: 8-byte magic | u32 format version | u64
+// payload size | payload | u64 FNV-1a checksum of the payload.
+std::string FramePayload(const char (&magic)[8], std::uint32_t version, const std::string& payload);
+// Checks the frame of `bytes` (named `name` in errors) and returns its payload. `kind` names the
+// format in the bad-magic error ("policy checkpoint"), `version_label` in the version error
+// ("checkpoint"). Throws CheckpointError on a bad magic or version, truncation, trailing bytes
+// or a checksum mismatch.
+std::string_view UnframePayload(std::string_view bytes, const char (&magic)[8],
+                                std::uint32_t version, const std::string& name,
+                                const std::string& kind, const std::string& version_label);
 // FNV-1a (64-bit) of `s`: the checksum of every autodig checkpoint format.
 std::uint64_t Fnv1a(std::string_view s);
 // The bytes of `path`; an I/O failure is a CheckpointError naming the file.
