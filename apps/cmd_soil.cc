@@ -16,6 +16,7 @@
 #include "autodig/hydraulics/machine_params.h"
 #include "autodig/mission/dig_cycle.h"
 #include "autodig/planning/config.h"
+#include "autodig/planning/dls.h"
 #include "autodig/sim/soil_world.h"
 #include "autodig/soil/heightmap_image.h"
 #include "cli.h"
@@ -417,7 +418,7 @@ int BenchSoil(const std::vector<std::string>& argv) {
       sim.machine().ResetJoints(pre.q);
       core::MachineState st;
       sim.machine().Read(&st);
-      const core::JointArray q0{st.joint_rad[0], st.joint_rad[1], st.joint_rad[2], st.swing_rad};
+      const core::JointArray q0 = planning::JointsOf(st);
       // The dig phase, driven here so that each control period can be mirrored into `scratch`.
       std::unique_ptr<mission::SetpointRoutine> fixed;
       std::unique_ptr<mission::WaypointFollower> follower;

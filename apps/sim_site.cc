@@ -6,6 +6,7 @@
 
 #include "autodig/core/files.h"
 #include "autodig/perception/machine_bodies.h"
+#include "autodig/planning/dls.h"
 #include "site.h"
 #ifdef AUTODIG_HAS_ACT
 #include "act_skill.h"
@@ -140,8 +141,8 @@ bool SimSite::Observe(perception::ElevationMap* map, double* stamp) {
   sim_.machine().Read(&s);
   sim::LidarScan scan;
   lidar_->Scan(sim_.data(), scan_index_++, &scan);
-  const core::JointArray q{s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
-  recent_.push_back(perception::FilterMachinePoints(scan.points, core::Kinematics::Default(), q));
+  recent_.push_back(perception::FilterMachinePoints(scan.points, core::Kinematics::Default(),
+                                                    planning::JointsOf(s)));
   if (int(recent_.size()) > opt_.window_scans) recent_.pop_front();
   perception::PointCloud cloud;
   for (const auto& c : recent_) cloud.insert(cloud.end(), c.begin(), c.end());

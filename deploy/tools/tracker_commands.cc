@@ -381,10 +381,6 @@ void WriteJson(const std::string& path, const JsonWriter& j) {
   std::printf("wrote %s\n", path.c_str());
 }
 
-core::JointArray JointsOf(const core::MachineState& s) {
-  return {s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -428,7 +424,7 @@ int Move(const std::vector<std::string>& args) {
   const planning::IkSolver ik(kin, planning::BoundsFromLinkage(linkage, setup.planner.ik),
                               setup.planner.ik);
   const Eigen::Vector2d axis_xy = kin.swing_axis().head<2>();
-  const core::JointArray seed = JointsOf(s0);
+  const core::JointArray seed = planning::JointsOf(s0);
   planning::WaypointSet wps;
   std::vector<std::string> filters;
   Eigen::Vector3d goal = to;
@@ -705,7 +701,8 @@ int Tasks(const std::vector<std::string>& args) {
     if (t->initial_joints) {
       q0 = *t->initial_joints;
     } else {
-      const planning::IkResult ikr = ik.Solve(t->initial_tip, t->initial_pitch, JointsOf(now));
+      const planning::IkResult ikr =
+          ik.Solve(t->initial_tip, t->initial_pitch, planning::JointsOf(now));
       if (!ikr.position_reachable) {
         res.error = "initial tip not reachable: " + ikr.reason;
         std::printf("  %-6s skipped: %s\n", t->name.c_str(), res.error.c_str());

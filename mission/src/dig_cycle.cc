@@ -1,13 +1,14 @@
 #include "autodig/mission/dig_cycle.h"
 
 #include "autodig/mission/control_loop.h"
+#include "autodig/planning/dls.h"
 
 namespace autodig::mission {
 namespace {
 core::JointArray JointsOf(MotionInterface* m) {
   core::MachineState s;
   m->Read(&s);
-  return {s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
+  return planning::JointsOf(s);
 }
 // Cycle caps of the phases (as RunRoutine and RunFollower).
 constexpr int kRoutineCycles = 20000;

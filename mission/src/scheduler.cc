@@ -5,15 +5,13 @@
 #include <stdexcept>
 
 #include "autodig/mission/control_loop.h"
+#include "autodig/planning/dls.h"
 #include "autodig/planning/plan.h"
 
 namespace autodig::mission {
 namespace {
 constexpr int kFollowerCycles = 40000;
 
-core::JointArray JointsOf(const core::MachineState& s) {
-  return {s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad};
-}
 }  // namespace
 
 CatalogTargets::CatalogTargets(std::vector<Eigen::Vector2d> targets)
@@ -176,7 +174,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     core::MachineState s;
     motion_->Read(&s);
     const planning::Plan plan =
-        planning::PlanFromTarget(r.target, s.tip_pos_m, ik_, planner_, JointsOf(s));
+        planning::PlanFromTarget(r.target, s.tip_pos_m, ik_, planner_, planning::JointsOf(s));
     if (!plan.ok) {
       r.error = "plan: " + plan.goal.reason;
       finish(false);
@@ -229,7 +227,8 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     stage(i, "transport");
     if (runner_) {
       motion_->Read(&s);
-      const planning::Plan tp = planning::PlanTransport(s.tip_pos_m, ik_, planner_, JointsOf(s));
+      const planning::Plan tp =
+          planning::PlanTransport(s.tip_pos_m, ik_, planner_, planning::JointsOf(s));
       if (!tp.ok) {
         r.error = "transport plan: " + tp.goal.reason;
         finish(false);
