@@ -21,6 +21,7 @@
 #include "autodig/soil/heightmap_image.h"
 #include "cli.h"
 #include "json.h"
+#include "sim_site.h"
 #include "site.h"
 
 namespace autodig::apps {
@@ -60,11 +61,15 @@ struct Setup {
 
 // Forwards to the simulated machine and records one row per control period (what the bucket
 // did in the soil), for `soil demo --trace`.
-class TracingMachine : public core::Machine {
+class TracingMachine : public CycleHookMachine {
  public:
   TracingMachine(sim::SoilSim* sim, const hydraulics::Linkage& linkage, std::string* csv,
                  const std::string& method)
-      : sim_(sim), linkage_(linkage), csv_(csv), method_(method) {}
+      : CycleHookMachine(&sim->machine()),
+        sim_(sim),
+        linkage_(linkage),
+        csv_(csv),
+        method_(method) {}
   void set_phase(const std::string& p) {
     phase_ = p;
     if (p == "dig") {
@@ -77,18 +82,12 @@ class TracingMachine : public core::Machine {
   // when the dig began.
   const std::vector<std::pair<double, Eigen::Vector3d>>& dig_tips() const { return dig_tips_; }
   double dig_start_s() const { return dig_start_s_; }
-  bool Activate(core::CommandMode mode, std::string* why) override {
-    return sim_->machine().Activate(mode, why);
-  }
-  void Deactivate() override { sim_->machine().Deactivate(); }
-  void SafeZero() override { sim_->machine().SafeZero(); }
-  bool Read(core::MachineState* s) override { return sim_->machine().Read(s); }
   bool Write(const core::Command& c) override {
     last_ = c;
-    return sim_->machine().Write(c);
+    return CycleHookMachine::Write(c);
   }
   void Cycle() override {
-    sim_->machine().Cycle();
+    CycleHookMachine::Cycle();
     core::MachineState s;
     sim_->machine().Read(&s);
     if (phase_ == "dig") dig_tips_.push_back({s.stamp_s, s.tip_pos_m});
@@ -110,8 +109,6 @@ class TracingMachine : public core::Machine {
                   lf[2]);
     *csv_ += row;
   }
-  double control_period_s() const override { return sim_->machine().control_period_s(); }
-  std::uint32_t last_command_seq() const override { return sim_->machine().last_command_seq(); }
 
   static constexpr const char* kHeader =
       "method,phase,t_s,tip_x,tip_y,tip_z,pitch_deg,boom_n,stick_n,bucket_n,fill_kg,"

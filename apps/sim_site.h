@@ -33,7 +33,7 @@ void AddSimSiteOptions(Args* args);
 SimSiteOptions SimSiteOptionsFrom(const Args& args);
 
 // The simulated machine as the scheduler sees it, with a callback after every control period
-// (video frames). Forwards everything else.
+// (video frames). Forwards everything else; a base for other observing wrappers.
 class CycleHookMachine : public core::Machine {
  public:
   explicit CycleHookMachine(sim::SimMachine* m) : m_(m) {}
