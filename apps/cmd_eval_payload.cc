@@ -20,13 +20,6 @@ namespace {
 const std::vector<Eigen::Vector2d> kCatalog{
     {1.1, 0.55}, {1.1, 0.25}, {1.1, -0.05}, {1.1, -0.35}, {1.1, -0.60}};
 
-mission::DigMethod Method(const std::string& name, const char* flag) {
-  if (name == "reference" || name == "act") return mission::DigMethod::kReferenceDig;
-  if (name == "fixed") return mission::DigMethod::kFixedDig;
-  throw std::invalid_argument(std::string(flag) + ": expected reference, fixed or act, got '" +
-                              name + "'");
-}
-
 int EvalPayload(const std::vector<std::string>& argv) {
   Args args("eval payload",
             "The digging-skill payload study: --pairs paired five-scoop blocks of two dig skills\n"
@@ -46,7 +39,8 @@ int EvalPayload(const std::vector<std::string>& argv) {
   sim::InstallMujocoHandlers();
   const int pairs = int(args.GetInt("pairs"));
   if (pairs < 1 || pairs > 8) throw std::invalid_argument("--pairs: expected 1 to 8");
-  const mission::DigMethod ma = Method(args.Get("a"), "--a"), mb = Method(args.Get("b"), "--b");
+  const DigChoice ma = ParseDigChoice(args.Get("a"), "--a"),
+                  mb = ParseDigChoice(args.Get("b"), "--b");
   SimSite site(SimSiteOptionsFrom(args));
   const std::uint64_t seed = std::uint64_t(args.GetInt("seed"));
   std::printf(
@@ -61,11 +55,11 @@ int EvalPayload(const std::vector<std::string>& argv) {
       const bool is_a = (k == 0) == a_first;
       mission::SchedulerConfig sc;
       sc.scoops = int(kCatalog.size());
-      sc.dig = is_a ? ma : mb;
+      const DigChoice& method = is_a ? ma : mb;
+      sc.dig = method.method;
       site.Reset("level", seed + std::uint64_t(p));
       mission::CatalogTargets catalog(kCatalog);
-      const bool act = (is_a ? args.Get("a") : args.Get("b")) == "act";
-      const mission::MissionReport rep = site.Run(sc, &catalog, /*print_stages=*/false, act);
+      const mission::MissionReport rep = site.Run(sc, &catalog, /*print_stages=*/false, method.act);
       eval::Block& block = is_a ? blocks_a[p] : blocks_b[p];
       for (const auto& r : rep.scoops)
         if (r.ok) block.push_back(r.payload_kg);

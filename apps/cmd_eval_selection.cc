@@ -21,7 +21,8 @@ int EvalSelection(const std::vector<std::string>& argv) {
             "Highest in alternating order on freshly reset piles; net mass per cycle, paired\n"
             "differences, total and mean (the paper's table).");
   args.Opt("pairs", "6", "pairs (the first half F, the rest D; the paper: 6)")
-      .Opt("dig", "reference", "dig skill: reference (standing in for ACT) | fixed")
+      .Opt("dig", "reference",
+           "dig skill: reference (scripted operator dig) | fixed | act (with --act-policy)")
       .Opt("seed", "1", "seed of pair 1's pile (pair i: seed + i - 1)")
       .Opt("json", "", "write the table as JSON");
   AddSimSiteOptions(&args);
@@ -30,8 +31,7 @@ int EvalSelection(const std::vector<std::string>& argv) {
   const int pairs = int(args.GetInt("pairs"));
   if (pairs < 1) throw std::invalid_argument("--pairs: expected at least 1");
   const std::string dig = args.Get("dig");
-  if (dig != "reference" && dig != "fixed")
-    throw std::invalid_argument("--dig: expected reference or fixed, got '" + dig + "'");
+  const DigChoice choice = ParseDigChoice(dig, "--dig");
   SimSite site(SimSiteOptionsFrom(args));
   const std::uint64_t seed = std::uint64_t(args.GetInt("seed"));
   std::printf("target-selection comparison: %d pairs, dig %s, motion %s\n", pairs, dig.c_str(),
@@ -50,9 +50,10 @@ int EvalSelection(const std::vector<std::string>& argv) {
       auto selector = MakeSelector(temporal ? "temporal" : "highest", site.selector_config());
       mission::SchedulerConfig sc;
       sc.scoops = 1;
-      sc.dig = dig == "fixed" ? mission::DigMethod::kFixedDig : mission::DigMethod::kReferenceDig;
+      sc.dig = choice.method;
       site.Reset(row.surface == "F" ? "level" : "depression", seed + std::uint64_t(p));
-      const mission::MissionReport rep = site.Run(sc, selector.get(), /*print_stages=*/false);
+      const mission::MissionReport rep =
+          site.Run(sc, selector.get(), /*print_stages=*/false, choice.act);
       const double kg = rep.ok ? rep.total_kg : 0.0;
       (temporal ? row.temporal : row.highest) = kg;
       (temporal ? row.ok_t : row.ok_h) = rep.ok;

@@ -16,12 +16,6 @@
 namespace autodig::apps {
 namespace {
 
-mission::DigMethod ParseDig(const std::string& dig) {
-  if (dig == "reference" || dig == "act") return mission::DigMethod::kReferenceDig;
-  if (dig == "fixed") return mission::DigMethod::kFixedDig;
-  throw std::invalid_argument("--dig: expected reference, fixed or act, got '" + dig + "'");
-}
-
 void WriteMissionJson(const std::string& path, const mission::MissionReport& rep,
                       const std::string& dig, const std::string& selector, bool rl,
                       double mass_balance_error) {
@@ -100,7 +94,8 @@ int MissionRun(const std::vector<std::string>& argv) {
   mission::SchedulerConfig sc;
   sc.scoops = int(args.GetInt("scoops"));
   if (sc.scoops < 1) throw std::invalid_argument("--scoops: expected at least 1");
-  sc.dig = ParseDig(args.Get("dig"));
+  const DigChoice dig = ParseDigChoice(args.Get("dig"), "--dig");
+  sc.dig = dig.method;
   SimSite site(SimSiteOptionsFrom(args));
   std::unique_ptr<perception::TargetSelector> selector =
       MakeSelector(args.Get("selector"), site.selector_config());
@@ -143,8 +138,7 @@ int MissionRun(const std::vector<std::string>& argv) {
     });
   }
   const double wall0 = NowSeconds();
-  const mission::MissionReport rep =
-      site.Run(sc, selector.get(), /*print_stages=*/true, args.Get("dig") == "act");
+  const mission::MissionReport rep = site.Run(sc, selector.get(), /*print_stages=*/true, dig.act);
   if (writer) {
     writer->Close();
     std::printf("wrote %s (%d frames)\n", args.Get("video").c_str(), writer->frames());

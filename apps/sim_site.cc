@@ -55,6 +55,13 @@ SimSiteOptions SimSiteOptionsFrom(const Args& args) {
   return o;
 }
 
+DigChoice ParseDigChoice(const std::string& name, const std::string& flag) {
+  if (name == "reference") return {mission::DigMethod::kReferenceDig, false};
+  if (name == "fixed") return {mission::DigMethod::kFixedDig, false};
+  if (name == "act") return {mission::DigMethod::kReferenceDig, true};
+  throw std::invalid_argument(flag + ": expected reference, fixed or act, got '" + name + "'");
+}
+
 std::unique_ptr<perception::TargetSelector> MakeSelector(const std::string& name,
                                                          const perception::SelectorConfig& c) {
   if (name == "temporal") return std::make_unique<perception::TemporalTargetSelector>(c);

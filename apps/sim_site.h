@@ -106,6 +106,15 @@ class SimSite {
   std::unique_ptr<mission::DigSkill> act_skill_;
 };
 
+// A dig skill named on the command line: "reference" or "fixed" (the built-in digs) or "act"
+// (the ACT skill; SimSite::Run's use_act, with --act-policy).
+struct DigChoice {
+  mission::DigMethod method = mission::DigMethod::kReferenceDig;
+  bool act = false;
+};
+// Throws std::invalid_argument naming `flag` for any other name.
+DigChoice ParseDigChoice(const std::string& name, const std::string& flag);
+
 // "temporal" | "spatial" | "highest".
 std::unique_ptr<perception::TargetSelector> MakeSelector(const std::string& name,
                                                          const perception::SelectorConfig& c);
