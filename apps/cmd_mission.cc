@@ -124,17 +124,15 @@ int MissionRun(const std::vector<std::string>& argv) {
     const int every = std::max(1, int(std::lround(1.0 / (fps * period))));
     const sim::SceneIndex& ix = site.sim().machine().index();
     const int cam = cam_name == "front" ? ix.cam_front : ix.cam_overview;
-    auto cycle = std::make_shared<long>(0);
-    auto uploaded = std::make_shared<std::uint64_t>(~0ull);
-    auto img = std::make_shared<sim::RgbImage>();
-    site.set_after_cycle([&, cycle, uploaded, img, every, cam, ix] {
-      if ((*cycle)++ % every != 0) return;
-      if (site.sim().hfield_version() != *uploaded) {
-        renderer->UploadHField(ix.hfield_soil);
-        *uploaded = site.sim().hfield_version();
+    site.set_after_cycle([&, every, cam, hfield = ix.hfield_soil, cycle = 0L,
+                          uploaded = ~std::uint64_t(0), img = sim::RgbImage{}]() mutable {
+      if (cycle++ % every != 0) return;
+      if (site.sim().hfield_version() != uploaded) {
+        renderer->UploadHField(hfield);
+        uploaded = site.sim().hfield_version();
       }
-      renderer->Render(site.sim().machine().data(), cam, img.get());
-      writer->Write(*img);
+      renderer->Render(site.sim().machine().data(), cam, &img);
+      writer->Write(img);
     });
   }
   const double wall0 = NowSeconds();
