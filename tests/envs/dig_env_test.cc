@@ -111,6 +111,28 @@ TEST(DigEnvTest, ResetPlacesTheMachineAtThePreDigPoseOfATargetInTheBox) {
   }
 }
 
+TEST(DigEnvTest, StartJitterMovesTheStartAroundThePreDigPose) {
+  DigEnv exact(NoRender());
+  DigEnvConfig cfg = NoRender();
+  cfg.start_tip_jitter_m = 0.15;
+  cfg.start_pitch_jitter_deg = 20.0;
+  DigEnv jittered(cfg);
+  int moved = 0;
+  for (std::uint64_t seed : {1, 2, 3, 4, 5}) {
+    exact.Reset(seed);
+    const DigObservation& o = jittered.Reset(seed);
+    const DigTask& a = exact.task();
+    const DigTask& b = jittered.task();
+    EXPECT_EQ(a.target_xy, b.target_xy);  // the same episode otherwise
+    const double d = (b.pre_dig_tip - a.pre_dig_tip).norm();
+    EXPECT_LE(d, 0.15 + 1e-3) << "seed " << seed;
+    moved += d > 1e-3;
+    // The machine starts where the task says.
+    EXPECT_LT((o.state.tip_pos_m - b.pre_dig_tip).norm(), 0.01) << "seed " << seed;
+  }
+  EXPECT_GE(moved, 4);
+}
+
 TEST(DigEnvTest, NonFiniteActionHoldsSafeZeroForTheRestOfTheEpisode) {
   DigEnv env(NoRender());
   env.Reset(3);
