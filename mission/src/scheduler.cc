@@ -74,7 +74,7 @@ double Scheduler::SurfaceAlongDig(const Eigen::Vector2d& xy, double fallback) co
 
 bool Scheduler::Within(const TrackerMotionResult& m, double tolerance_m) {
   // Only a run that merely ran out of time counts (not a fault or a refused observation).
-  return m.error.rfind("time limit", 0) == 0 && m.final_distance_m <= tolerance_m;
+  return m.timed_out && m.final_distance_m <= tolerance_m;
 }
 
 double Scheduler::NowMachine() {

@@ -87,9 +87,11 @@ TrackerMotionResult RunTracker(MotionInterface* motion, policy::TrackerRunner* r
     out.error = r.error;
   else if (runner->observation_refused())
     out.error = "the observation was not finite; the tracker stopped";
-  else if (!runner->success())
+  else if (!runner->success()) {
+    out.timed_out = true;
     out.error = "time limit: " + std::to_string(out.final_distance_m) +
                 " m from the final waypoint after " + std::to_string(out.steps) + " steps";
+  }
   return out;
 }
 

@@ -28,9 +28,10 @@ policy::TrackerRunnerConfig TrackerRunnerConfigFor(const hydraulics::MachinePara
 policy::TrackerTask TrackerTaskFrom(const planning::WaypointSet& waypoints);
 
 struct TrackerMotionResult {
-  bool ok = false;        // reached the final waypoint within its tolerance
-  std::string error;      // why not (time limit, refused observation, motion fault, handoff)
-  double duration_s = 0;  // machine clock, from the claim's acknowledgment [s]
+  bool ok = false;         // reached the final waypoint within its tolerance
+  std::string error;       // why not (time limit, refused observation, motion fault, handoff)
+  bool timed_out = false;  // stopped by the episode time limit only (no fault, no refusal)
+  double duration_s = 0;   // machine clock, from the claim's acknowledgment [s]
   int steps = 0;
   double final_distance_m = 0;  // tip to the final waypoint at the end [m]
   double final_pitch_rad = 0;
