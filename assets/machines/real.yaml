@@ -49,21 +49,30 @@ hydraulics:
   # dead_zone: valve units; speed_limit: m/s (swing rad/s) at full valve, no load;
   # lag_s: first-order time constant; stall_load: opposing load that stops the motion
   # (N along the cylinder; swing N m).
+  # Speed limits: fitted to the real machine's manual-mode sweeps (data/real-machine) by
+  # `autodig identify --log assets/data/real-machine --base assets/machines/real.yaml`
+  # (hold slopes, least squares per COMMAND direction: boom/stick + lengthens, bucket +
+  # shortens), mm/s: boom 27.0 / 30.1, stick 46.1 / 53.1, bucket 48.1 shortening / 37.0
+  # lengthening. The sweeps hold |joystick| >= 0.5, so they do not show the dead zones: those
+  # are kept as they were (this emulator's design values, not measured) and enter the fit as
+  # such. Lags and stall loads are not determined by the sweeps either and are unchanged.
+  # `autodig sim --replay` of each sweep on this file matches the logged speeds at
+  # |joystick| >= 0.9 within 15 % per axis and direction (tests/apps/replay_test.cc).
   boom:
-    positive: {dead_zone: 0.185, speed_limit: 0.0338, lag_s: 0.115, stall_load: 8400}
-    negative: {dead_zone: 0.150, speed_limit: 0.0193, lag_s: 0.140, stall_load: 6100}
+    positive: {dead_zone: 0.185, speed_limit: 0.0270, lag_s: 0.115, stall_load: 8400}
+    negative: {dead_zone: 0.150, speed_limit: 0.0301, lag_s: 0.140, stall_load: 6100}
     end_stop_min: 0.080
     end_stop_max: 0.190
     assist_speedup_max: 1.0
   stick:
-    positive: {dead_zone: 0.120, speed_limit: 0.0462, lag_s: 0.092, stall_load: 6500}
-    negative: {dead_zone: 0.205, speed_limit: 0.0344, lag_s: 0.105, stall_load: 4100}
+    positive: {dead_zone: 0.120, speed_limit: 0.0461, lag_s: 0.092, stall_load: 6500}
+    negative: {dead_zone: 0.205, speed_limit: 0.0531, lag_s: 0.105, stall_load: 4100}
     end_stop_min: 0.060
     end_stop_max: 0.220
     assist_speedup_max: 1.0
   bucket:
-    positive: {dead_zone: 0.170, speed_limit: 0.0329, lag_s: 0.060, stall_load: 2800}
-    negative: {dead_zone: 0.140, speed_limit: 0.0436, lag_s: 0.070, stall_load: 4300}
+    positive: {dead_zone: 0.170, speed_limit: 0.0481, lag_s: 0.060, stall_load: 2800}
+    negative: {dead_zone: 0.140, speed_limit: 0.0370, lag_s: 0.070, stall_load: 4300}
     end_stop_min: 0.060
     end_stop_max: 0.160
     assist_speedup_max: 1.0

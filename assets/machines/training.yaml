@@ -49,21 +49,31 @@ hydraulics:
   # dead_zone: valve units; speed_limit: m/s (swing rad/s) at full valve, no load;
   # lag_s: first-order time constant; stall_load: opposing load that stops the motion
   # (N along the cylinder; swing N m).
+  # Speed limits: the paper's magnitudes (boom 35.1/18.5, stick 44.4/35.7, bucket 34.2/41.9
+  # mm/s, sign unstated), each put on the direction the evidence says: the real sweeps
+  # (data/real-machine) are faster shortening than lengthening on all three cylinders (boom
+  # 29.7/25.8, stick 52.3/44.2, bucket 44.7/36.8 mm/s), and so is the firmware's velocity-loop
+  # feedforward (full scale stick 60 shortening / 42.5 lengthening, bucket 61 / 36.5). So the
+  # larger limit is the shortening one everywhere: boom 35.1 shortening / 18.5 lengthening,
+  # stick 44.4 / 35.7, bucket 41.9 / 34.2. For boom and stick this is the paper's sign read in
+  # the velocity schema (positive shortens); for the bucket it is not (read in either schema,
+  # its +34.2 would be shortening, the slower direction of the sweeps): the data win there.
+  # `positive` / `negative` are COMMAND directions: boom/stick + lengthens, bucket + shortens.
   boom:
-    positive: {dead_zone: 0.16, speed_limit: 0.0351, lag_s: 0.10, stall_load: 9000}
-    negative: {dead_zone: 0.13, speed_limit: 0.0185, lag_s: 0.12, stall_load: 6500}
+    positive: {dead_zone: 0.16, speed_limit: 0.0185, lag_s: 0.10, stall_load: 9000}
+    negative: {dead_zone: 0.13, speed_limit: 0.0351, lag_s: 0.12, stall_load: 6500}
     end_stop_min: 0.080
     end_stop_max: 0.190
     assist_speedup_max: 1.0
   stick:
-    positive: {dead_zone: 0.14, speed_limit: 0.0444, lag_s: 0.08, stall_load: 6000}
-    negative: {dead_zone: 0.18, speed_limit: 0.0357, lag_s: 0.09, stall_load: 4400}
+    positive: {dead_zone: 0.14, speed_limit: 0.0357, lag_s: 0.08, stall_load: 6000}
+    negative: {dead_zone: 0.18, speed_limit: 0.0444, lag_s: 0.09, stall_load: 4400}
     end_stop_min: 0.060
     end_stop_max: 0.220
     assist_speedup_max: 1.0
   bucket:
-    positive: {dead_zone: 0.15, speed_limit: 0.0342, lag_s: 0.07, stall_load: 3000}
-    negative: {dead_zone: 0.12, speed_limit: 0.0419, lag_s: 0.06, stall_load: 4000}
+    positive: {dead_zone: 0.15, speed_limit: 0.0419, lag_s: 0.07, stall_load: 3000}
+    negative: {dead_zone: 0.12, speed_limit: 0.0342, lag_s: 0.06, stall_load: 4000}
     end_stop_min: 0.060
     end_stop_max: 0.160
     assist_speedup_max: 1.0

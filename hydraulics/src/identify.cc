@@ -124,7 +124,7 @@ double Objective(const std::vector<double>& x, std::vector<double>& grad, void* 
 }
 
 DirectionFit FitDirection(const std::vector<Hold>& holds, bool positive, Axis axis,
-                          double software_dz, const IdentifyOptions& o) {
+                          double software_dz, double base_dz, const IdentifyOptions& o) {
   FitData d;
   d.software_dz = software_dz;
   for (const Hold& h : holds) {
@@ -135,6 +135,27 @@ DirectionFit FitDirection(const std::vector<Hold>& holds, bool positive, Axis ax
   DirectionFit fit;
   fit.holds = int(d.a.size());
   if (d.a.size() < 3) return fit;
+  fit.min_action = *std::min_element(d.a.begin(), d.a.end());
+  if (fit.min_action > o.dead_zone_max_action) {
+    // Dead zone not identifiable: the least-squares speed limit with the base's dead zone.
+    double sxy = 0.0, sxx = 0.0;
+    for (std::size_t i = 0; i < d.a.size(); ++i) {
+      const double x = Model(d.a[i], base_dz, 1.0, software_dz);
+      sxy += x * d.v[i];
+      sxx += x * x;
+    }
+    if (!(sxx > 0.0) || !(sxy > 0.0)) return fit;
+    fit.dead_zone = base_dz;
+    fit.speed_limit = sxy / sxx;
+    double ss = 0.0;
+    for (std::size_t i = 0; i < d.a.size(); ++i) {
+      const double r = Model(d.a[i], base_dz, fit.speed_limit, software_dz) - d.v[i];
+      ss += r * r;
+    }
+    fit.rms_residual = std::sqrt(ss / double(d.a.size()));
+    fit.ok = true;
+    return fit;
+  }
   // Initial guess: a line through the holds that clearly move.
   const double vpeak = *std::max_element(d.v.begin(), d.v.end());
   if (!(vpeak > 0.0)) return fit;
@@ -182,11 +203,41 @@ DirectionFit FitDirection(const std::vector<Hold>& holds, bool positive, Axis ax
     ss += r * r;
   }
   fit.rms_residual = std::sqrt(ss / double(d.a.size()));
+  fit.dead_zone_identified = true;
   fit.ok = true;
   return fit;
 }
 
 }  // namespace
+
+std::vector<LogSample> MachineLogSamples(const std::vector<MachineLog>& logs, double gap_s) {
+  std::vector<LogSample> out;
+  double offset = 0.0;
+  bool have_end = false;
+  double end = 0.0;
+  for (const MachineLog& log : logs) {
+    if (log.rows.empty()) continue;
+    if (have_end) offset = end + gap_s - log.rows.front().time_s;
+    std::array<bool, core::kNumAxes> moves{};
+    for (const MachineLogRow& r : log.rows)
+      for (std::size_t a = 0; a < core::kNumAxes; ++a) moves[a] = moves[a] || r.action[a] != 0.0;
+    for (std::size_t a = 0; a < core::kNumAxes; ++a) {
+      if (!moves[a]) continue;
+      for (const MachineLogRow& r : log.rows) {
+        const bool ok = a == core::kSwing ? r.imu_ok : r.encoders_ok;
+        if (!ok) continue;
+        out.push_back({r.time_s + offset, static_cast<Axis>(a), r.action[a], r.position[a]});
+      }
+    }
+    end = log.rows.back().time_s + offset;
+    have_end = true;
+  }
+  // One axis's samples in time order (Identify reads them per axis, in order).
+  std::stable_sort(out.begin(), out.end(), [](const LogSample& x, const LogSample& y) {
+    return x.axis != y.axis ? x.axis < y.axis : x.time_s < y.time_s;
+  });
+  return out;
+}
 
 std::vector<LogSample> ParseIdentificationLog(const std::string& text, const std::string& name) {
   std::vector<LogSample> out;
@@ -351,8 +402,9 @@ IdentifyResult Identify(const std::vector<LogSample>& samples, const MachinePara
     const double margin = o.end_margin_m * (axis == core::kSwing ? o.swing_scale : 1.0);
     const std::vector<Hold> holds = ExtractHolds(s, base.hydraulics.axis[ai], margin, o);
     const double sdz = base.controller.manual_dead_zone[ai];
-    r.fit[ai][0] = FitDirection(holds, true, axis, sdz, o);
-    r.fit[ai][1] = FitDirection(holds, false, axis, sdz, o);
+    const AxisHydraulicParams& hp = base.hydraulics.axis[ai];
+    r.fit[ai][0] = FitDirection(holds, true, axis, sdz, hp.positive.dead_zone, o);
+    r.fit[ai][1] = FitDirection(holds, false, axis, sdz, hp.negative.dead_zone, o);
     any = any || r.fit[ai][0].ok || r.fit[ai][1].ok;
   }
   if (!any)
@@ -369,31 +421,51 @@ MachineParams ApplyIdentification(const MachineParams& base, const IdentifyResul
       const DirectionFit& f = r.fit[ai][d];
       if (!f.ok) continue;
       DirectionParams& p = d == 0 ? m.hydraulics.axis[ai].positive : m.hydraulics.axis[ai].negative;
-      p.dead_zone = f.dead_zone;
+      if (f.dead_zone_identified) p.dead_zone = f.dead_zone;
       p.speed_limit = f.speed_limit;
     }
   return m;
 }
 
 std::string FormatIdentifyResult(const IdentifyResult& r) {
-  std::string out = "axis    dir  holds  dead_zone  speed_limit    rms_residual\n";
-  char buf[160];
+  // Direction labels: identify's +/- are COMMAND directions (the bucket's + shortens).
+  auto motion = [](std::size_t ai, bool positive) {
+    if (ai == core::kSwing) return positive ? "yaw+" : "yaw-";
+    return (kCommandToRate[ai] > 0) == positive ? "lengthen" : "shorten";
+  };
+  std::string out =
+      "axis    dir motion    holds  dead_zone           speed_limit    rms_residual\n";
+  char buf[200];
   for (std::size_t ai = 0; ai < core::kNumAxes; ++ai)
     for (int d = 0; d < 2; ++d) {
       const DirectionFit& f = r.fit[ai][d];
       const auto axis = static_cast<Axis>(ai);
       const char* unit = axis == core::kSwing ? "deg/s" : "mm/s";
+      const std::string name(core::kAxisNames[ai]);
       if (!f.ok) {
-        std::snprintf(buf, sizeof buf, "%-7s %-4s %5d  (not enough data)\n",
-                      std::string(core::kAxisNames[ai]).c_str(), d == 0 ? "+" : "-", f.holds);
+        if (f.holds == 0) continue;  // axis or direction not in the log
+        std::snprintf(buf, sizeof buf, "%-7s %-3s %-9s %5d  (not enough data)\n", name.c_str(),
+                      d == 0 ? "+" : "-", motion(ai, d == 0), f.holds);
       } else {
-        std::snprintf(buf, sizeof buf, "%-7s %-4s %5d  %9.4f  %8.3f %-5s %8.4f %s\n",
-                      std::string(core::kAxisNames[ai]).c_str(), d == 0 ? "+" : "-", f.holds,
-                      f.dead_zone, ToLoopUnits(axis, f.speed_limit), unit,
-                      ToLoopUnits(axis, f.rms_residual), unit);
+        char dz[64];
+        if (f.dead_zone_identified)
+          std::snprintf(dz, sizeof dz, "%9.4f", f.dead_zone);
+        else
+          std::snprintf(dz, sizeof dz, "n/i (|a|>=%.2f)", f.min_action);
+        std::snprintf(buf, sizeof buf, "%-7s %-3s %-9s %5d  %-18s %8.3f %-5s %8.4f %s\n",
+                      name.c_str(), d == 0 ? "+" : "-", motion(ai, d == 0), f.holds, dz,
+                      ToLoopUnits(axis, f.speed_limit), unit, ToLoopUnits(axis, f.rms_residual),
+                      unit);
       }
       out += buf;
     }
+  bool any_ni = false;
+  for (const auto& a : r.fit)
+    for (const DirectionFit& f : a) any_ni = any_ni || (f.ok && !f.dead_zone_identified);
+  if (any_ni)
+    out +=
+        "n/i: dead zone not identified (no hold near it); the base machine's dead zone is kept "
+        "and used in the speed-limit fit\n";
   return out;
 }
 

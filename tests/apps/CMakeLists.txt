@@ -20,3 +20,11 @@ if(TARGET autodig_act_training)
   target_compile_definitions(apps_act_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
   add_dependencies(apps_act_test autodig)
 endif()
+
+# Replays of the real machine's sweeps (sim --replay, identify --log): assets/data/real-machine
+# (the tests skip where it is absent).
+set(AUTODIG_REAL_MACHINE_DATA "${CMAKE_SOURCE_DIR}/assets/data/real-machine")
+autodig_add_test(apps_replay_test SOURCES replay_test.cc DEPS autodig::hydraulics)
+target_compile_definitions(apps_replay_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>"
+  AUTODIG_REAL_MACHINE_DATA="${AUTODIG_REAL_MACHINE_DATA}")
+add_dependencies(apps_replay_test autodig)

@@ -67,9 +67,10 @@ TEST(ActuatorTest, InsideTheDeadZoneNothingMoves) {
 
 TEST(ActuatorTest, FullValveReachesTheSpeedLimitOfEachDirection) {
   const HydraulicParams p;
-  // Paper's limits in mm/s, command direction; the bucket's positive command shortens.
-  const double pos_mmps[] = {35.1, 44.4, 34.2};
-  const double neg_mmps[] = {18.5, 35.7, 41.9};
+  // Paper's limits in mm/s, command direction (the larger one shortens each cylinder); the
+  // bucket's positive command shortens.
+  const double pos_mmps[] = {18.5, 35.7, 41.9};
+  const double neg_mmps[] = {35.1, 44.4, 34.2};
   for (std::size_t i = 0; i < core::kNumCylinders; ++i) {
     core::AxisArray u{0, 0, 0, 0};
     u[i] = 1.0;

@@ -143,15 +143,17 @@ TEST(ControllerTest, VelocityModeTracksExactlyWhereTheFeedforwardInvertsTheValve
   // The real STM32 has no integral term, so P + static feedforward leaves the error that the
   // dead zone and the feedforward/valve mismatch make (see the fixed-point test). Where
   // r / ff equals the valve opening that gives r, the error and so the P term vanish:
-  // r* = dz / (1/ff - (1 - dz) / vmax) (boom +: 17.0 mm/s).
+  // r* = dz / (1/ff - (1 - dz) / vmax) (boom -, shortening: 15.2 mm/s; boom + has none, its
+  // 18.5 mm/s limit is below the feedforward's 30 mm/s full scale).
   Rig r;
-  const DirectionParams& d = r.hp[core::kBoom].positive;
+  const DirectionParams& d = r.hp[core::kBoom].negative;
   const double vmax = d.speed_limit * 1e3;
-  const double rstar = d.dead_zone / (1.0 / r.cp.ff_full_scale_pos[0] - (1 - d.dead_zone) / vmax);
+  const double rstar = d.dead_zone / (1.0 / r.cp.ff_full_scale_neg[0] - (1 - d.dead_zone) / vmax);
+  ASSERT_GT(rstar, 0.0);
   r.Send(CommandMode::kVelocity, kZero);
-  r.Drive(CommandMode::kVelocity, {rstar * 1e-3, 0, 0, 0}, 4.0);
-  EXPECT_NEAR(r.as.velocity[0], rstar * 1e-3, 1e-9);
-  EXPECT_NEAR(r.cs.pid_out[0], rstar / r.cp.ff_full_scale_pos[0], 1e-6);
+  r.Drive(CommandMode::kVelocity, {-rstar * 1e-3, 0, 0, 0}, 4.0);
+  EXPECT_NEAR(r.as.velocity[0], -rstar * 1e-3, 1e-9);
+  EXPECT_NEAR(r.cs.pid_out[0], -rstar / r.cp.ff_full_scale_neg[0], 1e-6);
 }
 
 TEST(ControllerTest, VelocityModeWithIntegralTracksWithin1Percent) {
@@ -299,8 +301,8 @@ TEST(ControllerTest, VelocityModeDeadZoneIsWhereTheValveOpensAtRest) {
       }
     }
   }
-  // Boom +: 0.16 / ((1/30 + 0.003) * 35.1) = 0.1253.
-  EXPECT_NEAR(VelocityModeDeadZone(cp, hp, true)[0], 0.16 / ((1.0 / 30 + 0.003) * 35.1), 1e-12);
+  // Boom +: 0.16 / ((1/30 + 0.003) * 18.5) = 0.2378.
+  EXPECT_NEAR(VelocityModeDeadZone(cp, hp, true)[0], 0.16 / ((1.0 / 30 + 0.003) * 18.5), 1e-12);
 }
 
 TEST(ControllerTest, StepDoesNotAllocate) {

@@ -68,17 +68,20 @@ struct AxisHydraulicParams {
   }
 };
 
-// Defaults: the paper's identified speed limits (boom +35.1/-18.5, stick +44.4/-35.7, bucket
-// +34.2/-41.9 mm/s, in the command direction) and MACHINE-FACTS strokes; dead zones, lags and
-// stall loads are this machine model's design values (see assets/machines/training.yaml).
+// Defaults = assets/machines/training.yaml: the paper's speed limits (35.1/18.5, 44.4/35.7,
+// 34.2/41.9 mm/s, sign unstated) with the larger one on the shortening direction of each
+// cylinder, as the real sweeps and the firmware's feedforward show (see training.yaml): in the
+// command direction boom +18.5/-35.1, stick +35.7/-44.4, bucket +41.9/-34.2 (bucket +
+// shortens); MACHINE-FACTS strokes; dead zones, lags and stall loads are this machine model's
+// design values.
 struct HydraulicParams {
   std::array<AxisHydraulicParams, core::kNumAxes> axis = {
       AxisHydraulicParams{
-          {0.16, 0.0351, 0.10, 9000.0}, {0.13, 0.0185, 0.12, 6500.0}, 0.080, 0.190, 1.0},
+          {0.16, 0.0185, 0.10, 9000.0}, {0.13, 0.0351, 0.12, 6500.0}, 0.080, 0.190, 1.0},
       AxisHydraulicParams{
-          {0.14, 0.0444, 0.08, 6000.0}, {0.18, 0.0357, 0.09, 4400.0}, 0.060, 0.220, 1.0},
+          {0.14, 0.0357, 0.08, 6000.0}, {0.18, 0.0444, 0.09, 4400.0}, 0.060, 0.220, 1.0},
       AxisHydraulicParams{
-          {0.15, 0.0342, 0.07, 3000.0}, {0.12, 0.0419, 0.06, 4000.0}, 0.060, 0.160, 1.0},
+          {0.15, 0.0419, 0.07, 3000.0}, {0.12, 0.0342, 0.06, 4000.0}, 0.060, 0.160, 1.0},
       AxisHydraulicParams{{0.12, 0.35, 0.25, 60.0},
                           {0.14, 0.35, 0.25, 60.0},
                           -core::DegToRad(110.0),

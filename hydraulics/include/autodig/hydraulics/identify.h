@@ -14,7 +14,13 @@
 // least-squares slope of position over time (averages out noise and encoder quantization), then
 // fit per command direction the model of ActuatorStep behind the STM32's manual path,
 //   v = 0 for |a| <= manual dead zone, else vmax * max(0, |a| - dz) / (1 - dz),
-// with NLopt (LN_BOBYQA) on a Huber loss.
+// with NLopt (LN_BOBYQA) on a Huber loss. A direction whose holds all lie well above the dead
+// zone (the real sweeps hold |joystick| >= 0.5) says nothing about the dead zone: it is reported
+// as not identified, kept at the base machine's value, and only the speed limit is fitted.
+//
+// The machine's own logs (machine_log.h: the real sweeps, STM32 telemetry) are converted with
+// MachineLogSamples; positive / negative are COMMAND directions throughout (for the bucket,
+// positive = shortening).
 #pragma once
 
 #include <array>
@@ -23,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "autodig/hydraulics/machine_log.h"
 #include "autodig/hydraulics/machine_params.h"
 
 namespace autodig::hydraulics {
@@ -42,6 +49,14 @@ std::vector<LogSample> ReadIdentificationLog(const std::string& path);
 std::string FormatIdentificationLog(const std::vector<LogSample>& samples);
 // Written atomically.
 void WriteIdentificationLog(const std::string& path, const std::vector<LogSample>& samples);
+
+// Identification samples from the machine's own logs. Per log, only the axes that move (a
+// nonzero manual action somewhere in that log; a single-axis sweep drives one axis, the others
+// hold still) give samples, and only from rows whose sensor for that axis was up (encoders_ok
+// for the cylinders, imu_ok for the swing). Rows are otherwise kept as logged. The logs are put
+// one after the other on one clock (each starts `gap_s` after the previous one's last row), so
+// no hold spans two files.
+std::vector<LogSample> MachineLogSamples(const std::vector<MachineLog>& logs, double gap_s = 10.0);
 
 struct LogGeneratorOptions {
   // Action magnitudes of the staircase; each is held in both directions.
@@ -87,11 +102,18 @@ struct IdentifyOptions {
   double max_gap_s = 0.25;
   // Huber threshold as a fraction of the initial speed-limit estimate.
   double huber_fraction = 0.03;
+  // The dead zone of a direction is fitted only if it has a hold at |action| at or below this;
+  // otherwise it is not identifiable from the log (kept at the base machine's value) and only the
+  // speed limit is fitted, with that dead zone in the model.
+  double dead_zone_max_action = 0.35;
 };
 
 struct DirectionFit {
   bool ok = false;            // enough data and the optimizer converged
+  // False when the log has no hold near the dead zone (dead_zone is then the base's, not fitted).
+  bool dead_zone_identified = false;
   double dead_zone = 0.0;     // valve units
+  double min_action = 0.0;    // smallest |action| among the holds used
   double speed_limit = 0.0;   // m/s (swing rad/s), magnitude
   int holds = 0;              // holds used
   double rms_residual = 0.0;  // of the hold velocities [m/s] / [rad/s]
@@ -108,7 +130,8 @@ struct IdentifyResult {
 IdentifyResult Identify(const std::vector<LogSample>& samples, const MachineParams& base,
                         const IdentifyOptions& options = {});
 
-// `base` with the fitted dead zones and speed limits of every ok fit; the rest unchanged.
+// `base` with the fitted speed limits of every ok fit and the dead zones of those whose dead
+// zone was identified; the rest unchanged.
 MachineParams ApplyIdentification(const MachineParams& base, const IdentifyResult& result);
 
 // A readable table of the fit (mm/s for cylinders, deg/s for swing).
