@@ -1,7 +1,8 @@
 # Deployment: STM32 link protocol, Stm32Machine, the hardware emulator and the two binaries.
 # Never depends on sim, envs, training or MuJoCo (it builds with -DAUTODIG_SIM=OFF).
 autodig_add_library(deploy
-  SOURCES src/link_protocol.cc src/serial_port.cc src/stm32_emulator.cc src/stm32_machine.cc
+  SOURCES src/link_protocol.cc src/serial_port.cc src/stm32_emulator.cc src/stm32_firmware.cc
+          src/stm32_machine.cc
   DEPS autodig::core autodig::hydraulics Threads::Threads)
 
 add_executable(autodig-emulator tools/emulator_main.cc)

@@ -249,6 +249,38 @@ bool WireCommand::IsZero() const {
   return aux[0] == 0.0 && aux[1] == 0.0;
 }
 
+core::AxisArray WireSigns(core::CommandMode mode) {
+  if (mode == core::CommandMode::kNormalized) return {1.0, 1.0, 1.0, 1.0};
+  return {-1.0, -1.0, 1.0, 1.0};
+}
+
+core::AxisArray InternalToWire(core::CommandMode mode, const core::AxisArray& internal) {
+  const core::AxisArray s = WireSigns(mode);
+  core::AxisArray out;
+  for (std::size_t a = 0; a < core::kNumAxes; ++a) out[a] = s[a] * internal[a] + 0.0;  // no -0
+  return out;
+}
+
+core::AxisArray WireToInternal(core::CommandMode mode, const core::AxisArray& wire) {
+  return InternalToWire(mode, wire);  // each factor is its own inverse
+}
+
+core::AxisArray TelemetryVRefToInternal(const std::array<double, 4>& v_ref) {
+  return WireToInternal(core::CommandMode::kVelocity, {v_ref[0], v_ref[1], v_ref[2], v_ref[3]});
+}
+
+core::AxisArray TelemetryPidOutToInternal(const std::array<double, 4>& pid_out) {
+  return {pid_out[0], pid_out[1], pid_out[2], pid_out[3]};
+}
+
+double UnwrapSwingDeg(double reported_deg, std::optional<double> previous_deg) {
+  const double ref = previous_deg.value_or(0.0);
+  double d = std::fmod(reported_deg - ref, 360.0);  // (-360, 360)
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return ref + d;
+}
+
 double WireRound(double v) {
   if (!std::isfinite(v)) return v;
   const double scale = std::pow(10.0, kCommandDecimals);

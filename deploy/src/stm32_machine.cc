@@ -85,10 +85,11 @@ void Stm32Machine::StopMotion() {
   if (!Send(mode_, {0, 0, 0, 0}, &error)) Fault("link: cannot send the stopping zero: " + error);
 }
 
+// `value` in the project's signs; the wire's are applied here, at the link.
 bool Stm32Machine::Send(core::CommandMode mode, const core::AxisArray& value, std::string* error) {
   WireCommand wc;
   wc.mode = mode;
-  wc.value = value;
+  wc.value = InternalToWire(mode, value);
   wc.seq = ++seq_;
   const double now = Now();
   wc.source_stamp_ms =
@@ -171,7 +172,9 @@ void Stm32Machine::HandleRow(const TelemetryRow& row, double now_s) {
           std::to_string(std::lround(config_.max_sensor_age_s * 1e3)) + " ms)");
   }
   if (row.estop) Fault("estop is pressed (estop=1)");
-  if (row.fault_flags) Fault("the controller reports fault_flags " + Hex(row.fault_flags));
+  // Bit 0x10 (with command_timed_out) is the idle state after a timeout or rejection.
+  if (row.fault_flags & ~kFaultCommandTimeout)
+    Fault("the controller reports fault_flags " + Hex(row.fault_flags));
   if (row.control_mode < 1 || row.control_mode > 3) {
     Fault("telemetry: control_mode " + std::to_string(row.control_mode) + " is not 1, 2 or 3");
   } else if (claim_sent_ && row.control_mode != 3 && row.control_mode != WireMode(mode_) &&
@@ -192,7 +195,8 @@ void Stm32Machine::UpdateState(const TelemetryRow& row) {
     s.cyl_vel_mps[a] = core::MmToM(row.vel_mmps[a]);
     s.joint_rad[a] = linkage_.JointFromCylinder(core::Axis(a), s.cyl_pos_m[a]);
   }
-  s.swing_rad = core::DegToRad(row.swing_angle_deg);
+  swing_deg_ = UnwrapSwingDeg(row.swing_angle_deg, swing_deg_);
+  s.swing_rad = core::DegToRad(*swing_deg_);
   s.swing_rate_radps = core::DegToRad(row.swing_vel_degps);
   const core::FkResult fk = kin_.Fk({s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad});
   // Sensors refresh at 10 Hz and rows come at 20 Hz: difference successive sensor samples
@@ -221,7 +225,7 @@ void Stm32Machine::UpdateState(const TelemetryRow& row) {
                                    : mode_;
   s.command_rx_seq = row.command_rx_seq;
   s.command_timed_out = row.command_timed_out != 0;
-  s.fault_flags = row.fault_flags | (faulted() ? kDeployFaultFlag : 0u);
+  s.fault_flags = (row.fault_flags & ~kFaultCommandTimeout) | (faulted() ? kDeployFaultFlag : 0u);
   state_valid_ = true;
 }
 

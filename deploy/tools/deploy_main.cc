@@ -27,8 +27,9 @@ constexpr const char* kUsageHead =
     "      Opens the STM32 link (460800 8N1), reads telemetry for S seconds (default 2), prints\n"
     "      the row rate, the sensor rate, the control mode and any fault; then claims velocity\n"
     "      mode with an all-zero command and prints the claim's acknowledgment latency, and\n"
-    "      waits for the controller's watchdog to drop back to safe zero. Exit 0 if all is well,\n"
-    "      1 on a fault, 2 on a usage error.\n"
+    "      waits for the controller's watchdog to drop back to safe zero. fault_flags 0x10\n"
+    "      (command timed out) is the controller's idle state, not a fault, so check may run\n"
+    "      again at once. Exit 0 if all is well, 1 on a fault, 2 on a usage error.\n"
     "\n";
 constexpr const char* kUsageTail =
     "\n"
@@ -117,11 +118,15 @@ int Check(const std::vector<std::string>& args) {
               static_cast<unsigned long long>(m.rows_received()), Stm32Machine::Now() - t0, rate,
               sensor_rate, static_cast<unsigned long long>(m.bad_lines()));
   const auto& r = *m.last_row();
+  // fault_flags 0x10 with command_timed_out 1 is the controller's idle state after an earlier
+  // session's last command (its watchdog) or a rejected command: not a fault.
   std::printf(
-      "state: control_mode %u (%s), estop %u, fault_flags 0x%x, command_timed_out %u, "
+      "state: control_mode %u (%s), estop %u, fault_flags 0x%x%s, command_timed_out %u, "
       "command_rx_seq %u, dropped_command_frames %u\n",
-      r.control_mode, ModeText(r.control_mode), r.estop, r.fault_flags, r.command_timed_out,
-      r.command_rx_seq, r.dropped_command_frames);
+      r.control_mode, ModeText(r.control_mode), r.estop, r.fault_flags,
+      (r.fault_flags & autodig::deploy::kFaultCommandTimeout) ? " (0x10: idle after a command)"
+                                                               : "",
+      r.command_timed_out, r.command_rx_seq, r.dropped_command_frames);
   autodig::core::MachineState s;
   if (m.Read(&s))
     std::printf(

@@ -98,10 +98,21 @@ TEST(Binaries, EmulatorThenCheckOverItsPty) {
   EXPECT_NE(check.out.find("watchdog: safe zero"), std::string::npos) << check.out;
   EXPECT_NE(check.out.find("check: OK"), std::string::npos) << check.out;
 
-  // Also through the symlink.
+  // Again at once, through the symlink: the first check's watchdog timeout left the controller
+  // in its idle state (fault_flags 0x10, command_timed_out 1), which is no fault.
   const ProcResult again =
       Shell(std::string(AUTODIG_DEPLOY_BIN) + " check --duration 0.5 --port " + link);
   EXPECT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("control_mode 3 (safe zero), estop 0, fault_flags 0x10 (0x10: idle "
+                           "after a command), command_timed_out 1"),
+            std::string::npos)
+      << again.out;
+  EXPECT_NE(again.out.find("claim: velocity mode acknowledged"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("check: OK"), std::string::npos) << again.out;
+  // And a third time.
+  const ProcResult third =
+      Shell(std::string(AUTODIG_DEPLOY_BIN) + " check --duration 0.3 --port " + pty);
+  EXPECT_EQ(third.status, 0) << third.out;
 
   const ProcResult end = emu.Terminate();
   EXPECT_EQ(end.status, 0) << end.out;

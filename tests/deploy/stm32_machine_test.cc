@@ -54,6 +54,18 @@ class LinkTest : public ::testing::Test {
     m_.reset();
     emu_->Stop();
   }
+  // A fresh emulator with `c` (and a fresh Stm32Machine on it).
+  void Restart(const EmulatorConfig& c) {
+    m_.reset();
+    emu_->Stop();
+    emu_.reset();
+    PtyPair p = OpenPty();
+    slave_path_ = p.slave_path;
+    keep_slave_ = std::move(p.slave);
+    emu_ = std::make_unique<Stm32Emulator>(params_, std::move(p.master), c);
+    emu_->Start();
+    m_ = std::make_unique<Stm32Machine>(OpenSerial(slave_path_), params_);
+  }
   core::MachineState State() {
     core::MachineState s;
     EXPECT_TRUE(m_->Read(&s));
@@ -90,7 +102,7 @@ TEST_F(LinkTest, ClaimIsAcknowledged) {
   EXPECT_EQ(s.mode, CommandMode::kVelocity);
   EXPECT_EQ(s.command_rx_seq, seq);
   EXPECT_EQ(s.fault_flags, 0u);
-  EXPECT_EQ(emu_->snapshot().controller.mode, hydraulics::ControlMode::kVelocity);
+  EXPECT_EQ(emu_->snapshot().firmware.control_mode, 2u);
   EXPECT_TRUE(m_->fault().empty());
 }
 
@@ -153,11 +165,13 @@ TEST_F(LinkTest, CommandsAreClampedToTheActuatorLimits) {
   Claim(CommandMode::kVelocity);
   ASSERT_TRUE(m_->Write(core::Command{CommandMode::kVelocity, {-1.0, 1.0, 0.0, 5.0}, 0}));
   ASSERT_TRUE(CycleUntilAcked(m_->last_command_seq()));
-  const auto ctrl = emu_->snapshot().controller;
+  // Clamped in the project's signs, sent in the wire's (velocity boom and stick negated), read
+  // by the firmware as floats.
+  const auto cmd = emu_->snapshot().firmware.command;
   const auto& h = params_.hydraulics.axis;
-  EXPECT_DOUBLE_EQ(ctrl.command[0], -h[0].negative.speed_limit);
-  EXPECT_DOUBLE_EQ(ctrl.command[1], h[1].positive.speed_limit);
-  EXPECT_DOUBLE_EQ(ctrl.command[3], h[3].positive.speed_limit);
+  EXPECT_FLOAT_EQ(cmd.axis[0], float(h[0].negative.speed_limit));
+  EXPECT_FLOAT_EQ(cmd.axis[1], float(-h[1].positive.speed_limit));
+  EXPECT_FLOAT_EQ(cmd.axis[3], float(h[3].positive.speed_limit));
 }
 
 TEST_F(LinkTest, NonzeroBeforeTheClaimIsRefusedAndNeverSent) {
@@ -168,15 +182,15 @@ TEST_F(LinkTest, NonzeroBeforeTheClaimIsRefusedAndNeverSent) {
   m_->Cycle();
   m_->Cycle();
   EXPECT_EQ(emu_->snapshot().commands_received, 0u);
-  EXPECT_EQ(emu_->snapshot().controller.mode, hydraulics::ControlMode::kSafeZero);
+  EXPECT_EQ(emu_->snapshot().firmware.control_mode, 3u);
   // Of the other mode after a claim: refused, zero sent, safe zero.
   Claim(CommandMode::kVelocity);
   EXPECT_FALSE(m_->Write(core::Command{CommandMode::kNormalized, {0.5, 0, 0, 0}, 0}));
   EXPECT_EQ(m_->lifecycle(), Lifecycle::kSafeZero);
   ASSERT_TRUE(CycleUntilAcked(m_->last_command_seq()));
   const auto snap = emu_->snapshot();
-  EXPECT_EQ(snap.controller.mode, hydraulics::ControlMode::kVelocity);  // only zeros arrived
-  EXPECT_EQ(snap.controller.command, (core::AxisArray{0, 0, 0, 0}));
+  EXPECT_EQ(snap.firmware.control_mode, 2u);  // only zeros arrived
+  EXPECT_EQ(snap.firmware.command.axis, (std::array<float, 4>{0, 0, 0, 0}));
 }
 
 TEST_F(LinkTest, NanSendsZeroAndGoesToSafeZero) {
@@ -192,7 +206,7 @@ TEST_F(LinkTest, NanSendsZeroAndGoesToSafeZero) {
   EXPECT_EQ(m_->last_command_seq(), before + 1);  // the zero
   EXPECT_EQ(m_->lifecycle(), Lifecycle::kSafeZero);
   ASSERT_TRUE(CycleUntilAcked(before + 1));
-  EXPECT_EQ(emu_->snapshot().controller.command, (core::AxisArray{0, 0, 0, 0}));
+  EXPECT_EQ(emu_->snapshot().firmware.command.axis, (std::array<float, 4>{0, 0, 0, 0}));
   EXPECT_EQ(emu_->snapshot().malformed_lines, 0u);  // no NaN ever went out
   EXPECT_FALSE(m_->Write(core::Command{CommandMode::kVelocity, {0, 0.01, 0, 0}, 0}));
   EXPECT_EQ(State().lifecycle, Lifecycle::kSafeZero);
@@ -215,6 +229,11 @@ TEST_F(LinkTest, WatchdogDropsToSafeZeroAndIsReported) {
   const core::MachineState s = State();
   EXPECT_TRUE(s.command_timed_out);
   EXPECT_EQ(m_->last_row()->control_mode, 3u);
+  // The controller's idle state: fault bit 0x10 and command_timed_out, not a latched fault, and
+  // not passed on as a machine fault.
+  EXPECT_EQ(m_->last_row()->fault_flags, kFaultCommandTimeout);
+  EXPECT_EQ(m_->last_row()->command_timed_out, 1u);
+  EXPECT_EQ(s.fault_flags, 0u);
   EXPECT_TRUE(m_->fault().empty()) << m_->fault();  // a watchdog drop is not a latched fault
   EXPECT_FALSE(m_->Write(core::Command{CommandMode::kVelocity, {0, 0.02, 0, 0}, 0}));
   Claim(CommandMode::kVelocity);  // and a new claim recovers
@@ -236,7 +255,7 @@ TEST_F(LinkTest, EstopIsALatchedFault) {
   std::string why;
   EXPECT_FALSE(m_->Activate(CommandMode::kVelocity, &why));
   EXPECT_NE(why.find("estop"), std::string::npos) << why;
-  EXPECT_EQ(emu_->snapshot().controller.valve, (core::AxisArray{0, 0, 0, 0}));
+  EXPECT_EQ(emu_->snapshot().firmware.valve, (core::AxisArray{0, 0, 0, 0}));
   // Released and cleared by the operator: the claim works again.
   emu_->SetEstop(false);
   m_->Cycle();  // a row from before the release may still be in flight
@@ -321,10 +340,10 @@ TEST_F(LinkTest, HandoffVelocityToManual) {
   EXPECT_GT(handoff, 0.0);
   EXPECT_LT(handoff, 0.25);
   const auto snap = emu_->snapshot();
-  EXPECT_EQ(snap.controller.mode, hydraulics::ControlMode::kManual);
-  EXPECT_EQ(snap.controller.command, (core::AxisArray{0.5, 0, 0, 0}));
+  EXPECT_EQ(snap.firmware.control_mode, 1u);
+  EXPECT_EQ(snap.firmware.command.axis, (std::array<float, 4>{0.5f, 0, 0, 0}));  // manual: as is
   EXPECT_EQ(snap.malformed_lines, 0u);
-  EXPECT_EQ(snap.controller.rejected_count, 0u);
+  EXPECT_EQ(snap.firmware.invalid_frames, 0u);
   // The velocity schema is now the wrong one.
   EXPECT_FALSE(m_->Write(core::Command{CommandMode::kVelocity, {0, 0.02, 0, 0}, 0}));
 }
@@ -339,7 +358,209 @@ TEST_F(LinkTest, ANewSessionNumbersAboveTheControllersLastSeq) {
   m_ = std::make_unique<Stm32Machine>(OpenSerial(slave_path_), params_);
   Claim(CommandMode::kVelocity);
   EXPECT_GT(m_->last_command_seq(), old_seq);
-  EXPECT_EQ(emu_->snapshot().controller.rejected_count, 0u);
+  EXPECT_EQ(emu_->snapshot().firmware.invalid_frames, 0u);
+}
+
+// The wire itself, without Stm32Machine: a command line out, telemetry rows in.
+class RawLink {
+ public:
+  explicit RawLink(const std::string& path) : fd_(OpenSerial(path)), reader_(fd_.get()) {}
+  void Send(CommandMode mode, const core::AxisArray& wire) {
+    WireCommand w;
+    w.mode = mode;
+    w.value = wire;
+    w.seq = ++seq_;
+    ASSERT_TRUE(WriteAll(fd_.get(), EncodeCommand(w) + "\n", 0.1, nullptr));
+  }
+  // The next telemetry row (the header and a cut first line skipped).
+  TelemetryRow Row() {
+    std::string line;
+    for (int i = 0; i < 20; ++i) {
+      if (reader_.ReadLine(&line, 0.5) != LineReader::Result::kLine) continue;
+      if (auto r = ParseTelemetry(line, nullptr)) return *r;
+    }
+    ADD_FAILURE() << "no telemetry row";
+    return {};
+  }
+  // Sends `wire` once per row for `rows` rows; the row before and the last one.
+  std::pair<TelemetryRow, TelemetryRow> Hold(CommandMode mode, const core::AxisArray& wire,
+                                             int rows) {
+    std::string line;  // rows already waiting are old: the first one counted is fresh
+    while (reader_.ReadLine(&line, 0.0) == LineReader::Result::kLine) {
+    }
+    const TelemetryRow first = Row();
+    TelemetryRow last = first;
+    for (int i = 0; i < rows; ++i) {
+      Send(mode, wire);
+      last = Row();
+    }
+    return {first, last};
+  }
+
+ private:
+  Fd fd_;
+  LineReader reader_;
+  std::uint32_t seq_ = 0;
+};
+
+// Which way each reading moves for a positive value on the wire (STM32-LINK.md sign table):
+// +1 the cylinder lengthens / the reported yaw increases, -1 the cylinder shortens.
+struct SchemaCase {
+  CommandMode mode;
+  const char* name;
+  core::AxisArray value;     // the positive value sent for each axis
+  core::AxisArray expected;  // direction of [boom, stick, bucket] position and yaw
+};
+const SchemaCase kSchemaCases[] = {
+    {CommandMode::kNormalized, "manual", {0.6, 0.6, 0.6, 0.6}, {+1, +1, -1, +1}},
+    {CommandMode::kVelocity, "velocity", {0.01, 0.01, 0.02, 0.3}, {-1, -1, -1, +1}},
+};
+
+double Reading(const TelemetryRow& r, int axis) {
+  return axis < 3 ? r.pos_mm[axis] : UnwrapSwingDeg(r.swing_angle_deg, std::nullopt);
+}
+
+TEST_F(LinkTest, EachAxisMovesTheWayTheWireSignTableSaysInBothSchemas) {
+  m_.reset();  // the test reads the rows itself
+  RawLink link(slave_path_);
+  for (const SchemaCase& c : kSchemaCases) {
+    SCOPED_TRACE(c.name);
+    link.Hold(c.mode, {0, 0, 0, 0}, 2);  // the claim
+    for (int a = 0; a < 4; ++a) {
+      SCOPED_TRACE(core::kAxisNames[a]);
+      core::AxisArray v{0, 0, 0, 0};
+      v[a] = c.value[a];
+      const auto [before, during] = link.Hold(c.mode, v, 12);
+      EXPECT_EQ(during.control_mode, c.mode == CommandMode::kNormalized ? 1u : 2u);
+      if (c.mode == CommandMode::kVelocity) {
+        // The loop's target in telemetry carries the wire command's sign; pid_out the valve's.
+        EXPECT_GT(during.v_ref[a], 0.0);
+        EXPECT_EQ(during.pid_out[a] > 0, c.expected[a] * (a == 2 ? -1 : 1) > 0)
+            << "pid_out " << during.pid_out[a];
+      }
+      // Zeros until it has stopped (valve lag, and the encoders refresh at 10 Hz).
+      const auto [moving, after] = link.Hold(c.mode, {0, 0, 0, 0}, 6);
+      const double moved = Reading(after, a) - Reading(before, a);
+      std::printf("%s %s +%g: %+.3f %s\n", c.name, core::kAxisNames[a].data(), c.value[a], moved,
+                  a < 3 ? "mm" : "deg");
+      EXPECT_GT(moved * c.expected[a], a < 3 ? 0.5 : 1.0) << "moved " << moved;
+      for (int b = 0; b < 4; ++b)
+        if (b != a) EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
+    }
+  }
+  // 1 s at boom_mps = +0.01: the boom cylinder shortens.
+  link.Hold(CommandMode::kVelocity, {0, 0, 0, 0}, 1);
+  const double truth0 = emu_->snapshot().position[0];
+  const auto [before, during] = link.Hold(CommandMode::kVelocity, {0.01, 0, 0, 0}, 20);
+  const double truth1 = emu_->snapshot().position[0];
+  const auto [moving, after] = link.Hold(CommandMode::kVelocity, {0, 0, 0, 0}, 6);
+  const double moved = after.pos_mm[0] - before.pos_mm[0];
+  std::printf(
+      "1 s at boom_mps +0.01: boom cylinder %+.2f mm in the 20 commanded periods (truth), %+.2f mm "
+      "in telemetry until stopped (%.2f -> %.2f mm); v_ref %.3f mm/s, pid_out %.4f, valve %.1f "
+      "deg\n",
+      (truth1 - truth0) * 1e3, moved, before.pos_mm[0], after.pos_mm[0], during.v_ref[0],
+      during.pid_out[0], during.valve_deg[0]);
+  EXPECT_LT(moved, -2.0);
+  EXPECT_NEAR(during.v_ref[0], 10.0, 1e-3);
+}
+
+TEST_F(LinkTest, StateMovesTheInternalWayInBothSchemas) {
+  // The project's convention: positive boom / stick lengthen, positive bucket shortens (its
+  // encoder decreases), positive swing increases the angle, in both modes.
+  const core::AxisArray internal_dir{+1, +1, -1, +1};
+  for (const SchemaCase& c : kSchemaCases) {
+    SCOPED_TRACE(c.name);
+    Claim(c.mode);
+    for (int a = 0; a < 4; ++a) {
+      SCOPED_TRACE(core::kAxisNames[a]);
+      core::AxisArray v{0, 0, 0, 0};
+      v[a] = c.value[a];
+      emu_->RecordCommands(true);
+      const core::MachineState s0 = State();
+      for (int i = 0; i < 12; ++i) {
+        ASSERT_TRUE(m_->Write(core::Command{c.mode, v, 0})) << m_->write_error();
+        m_->Cycle();
+      }
+      for (int i = 0; i < 6; ++i) {
+        ASSERT_TRUE(m_->Write(core::Command::Zero(c.mode)));
+        m_->Cycle();
+      }
+      const core::MachineState s1 = State();
+      const double moved = a < 3 ? (s1.cyl_pos_m[a] - s0.cyl_pos_m[a]) * 1e3
+                                 : core::RadToDeg(s1.swing_rad - s0.swing_rad);
+      EXPECT_GT(moved * internal_dir[a], a < 3 ? 0.5 : 1.0) << "moved " << moved;
+      // On the wire: velocity boom and stick negated, everything else as is.
+      const auto cmds = emu_->recorded_commands();
+      ASSERT_FALSE(cmds.empty());
+      const double sent = cmds.front().value[a];
+      const double sign = c.mode == CommandMode::kVelocity && a < 2 ? -1.0 : 1.0;
+      EXPECT_NEAR(sent, sign * c.value[a], 1e-6);
+    }
+  }
+  EXPECT_TRUE(m_->fault().empty()) << m_->fault();
+}
+
+TEST_F(LinkTest, TheIdleFlagIsNotAFaultOtherFlagsStillAre) {
+  Claim(CommandMode::kVelocity);
+  for (int i = 0; i < 10; ++i) m_->Cycle();  // the watchdog: 0x10, command_timed_out
+  ASSERT_EQ(m_->last_row()->fault_flags, kFaultCommandTimeout);
+  EXPECT_FALSE(m_->faulted()) << m_->fault();
+  // A new session starts on the idle state: no fault, and it claims.
+  m_ = std::make_unique<Stm32Machine>(OpenSerial(slave_path_), params_);
+  m_->Cycle();
+  m_->Cycle();
+  EXPECT_FALSE(m_->faulted()) << m_->fault();
+  EXPECT_EQ(State().fault_flags, 0u);
+  EXPECT_TRUE(State().command_timed_out);
+  Claim(CommandMode::kVelocity);
+  EXPECT_EQ(m_->last_row()->fault_flags, 0u);
+  // Any other bit, also next to 0x10, is a fault.
+  for (int i = 0; i < 10; ++i) m_->Cycle();
+  emu_->SetFaultFlags(0x8);
+  for (int i = 0; i < 4 && !m_->faulted(); ++i) m_->Cycle();
+  ASSERT_TRUE(m_->faulted());
+  EXPECT_NE(m_->fault().find("fault_flags 0x18"), std::string::npos) << m_->fault();
+  EXPECT_EQ(State().fault_flags, 0x8u | kDeployFaultFlag);
+}
+
+TEST_F(LinkTest, SwingIsUnwrappedFromANegativeStartAndAcrossZero) {
+  EmulatorConfig c;
+  c.initial_yaw_rad = core::DegToRad(-10.0);
+  Restart(c);
+  m_->Cycle();
+  m_->Cycle();
+  EXPECT_NEAR(m_->last_row()->swing_angle_deg, 350.0, 1e-3);  // what the controller reports
+  EXPECT_NEAR(core::RadToDeg(State().swing_rad), -10.0, 1e-3);
+  Claim(CommandMode::kVelocity);
+  double prev = core::RadToDeg(State().swing_rad);
+  double max_step = 0;
+  bool wrapped_seen = false;
+  for (int i = 0; i < 100 && prev < 6.0; ++i) {  // ~7 deg/s
+    ASSERT_TRUE(m_->Write(core::Command{CommandMode::kVelocity, {0, 0, 0, 0.3}, 0}));
+    m_->Cycle();
+    const double deg = core::RadToDeg(State().swing_rad);
+    max_step = std::max(max_step, std::abs(deg - prev));
+    EXPECT_GE(deg, prev - 1e-3);
+    prev = deg;
+    const double raw = m_->last_row()->swing_angle_deg;
+    EXPECT_GE(raw, 0.0);
+    EXPECT_LT(raw, 360.0);
+    wrapped_seen |= raw < 180.0;
+  }
+  EXPECT_TRUE(wrapped_seen);
+  EXPECT_GT(prev, 5.0);
+  EXPECT_LT(max_step, 3.0);
+  // The truth agrees with the unwrapped angle.
+  EXPECT_NEAR(core::RadToDeg(emu_->snapshot().position[core::kSwing]), prev, 2.0);
+  // And back below zero.
+  for (int i = 0; i < 100 && prev > -6.0; ++i) {
+    ASSERT_TRUE(m_->Write(core::Command{CommandMode::kVelocity, {0, 0, 0, -0.3}, 0}));
+    m_->Cycle();
+    prev = core::RadToDeg(State().swing_rad);
+  }
+  EXPECT_LT(prev, -5.0);
+  EXPECT_GT(m_->last_row()->swing_angle_deg, 340.0);
 }
 
 TEST(EmulatorConfig, BadFieldIsNamed) {

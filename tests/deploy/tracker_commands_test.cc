@@ -82,10 +82,11 @@ class TrackerCommandsTest : public ::testing::Test {
   void ExpectWithinLimits(const std::vector<WireCommand>& cmds) {
     for (const auto& c : cmds) {
       ASSERT_EQ(c.mode, core::CommandMode::kVelocity) << "seq " << c.seq;
+      const core::AxisArray v = WireToInternal(c.mode, c.value);  // recorded in wire signs
       for (std::size_t a = 0; a < core::kNumAxes; ++a) {
         const auto& ax = params_.hydraulics.axis[a];
-        EXPECT_LE(c.value[a], ax.positive.speed_limit + 1e-6) << "seq " << c.seq << " axis " << a;
-        EXPECT_GE(c.value[a], -ax.negative.speed_limit - 1e-6) << "seq " << c.seq << " axis " << a;
+        EXPECT_LE(v[a], ax.positive.speed_limit + 1e-6) << "seq " << c.seq << " axis " << a;
+        EXPECT_GE(v[a], -ax.negative.speed_limit - 1e-6) << "seq " << c.seq << " axis " << a;
       }
     }
   }
@@ -93,7 +94,7 @@ class TrackerCommandsTest : public ::testing::Test {
   void ExpectReleasedWithAckedZero(const std::vector<WireCommand>& cmds) {
     ASSERT_FALSE(cmds.empty());
     EXPECT_TRUE(cmds.back().IsZero()) << "last seq " << cmds.back().seq;
-    EXPECT_EQ(emu_->snapshot().controller.rx_seq, cmds.back().seq);
+    EXPECT_EQ(emu_->snapshot().firmware.rx_seq, cmds.back().seq);
     for (std::size_t i = 1; i < cmds.size(); ++i) EXPECT_GT(cmds[i].seq, cmds[i - 1].seq);
   }
   core::JointArray StartJoints() const {
@@ -148,7 +149,7 @@ TEST_F(TrackerCommandsTest, MoveRunsTheTrackerWithinLimitsAndReleasesWithAnAcked
   ExpectWithinLimits(cmds);
   ExpectReleasedWithAckedZero(cmds);
   // Nothing more was sent: the controller's watchdog put it in safe zero.
-  EXPECT_EQ(emu_->snapshot().controller.mode, hydraulics::ControlMode::kSafeZero);
+  EXPECT_EQ(emu_->snapshot().firmware.control_mode, 3u);
 
   const std::string json = ReadAll(Path("move.json"));
   EXPECT_NE(json.find("\"released\":true"), std::string::npos) << json;
@@ -285,8 +286,8 @@ TEST_F(TrackerCommandsTest, FaultsMidRunStopMotionAndAreReported) {
     // Motion stopped: the controller is in safe zero, valves neutral (after an estop the link
     // sends nothing more: a zero would be a new claim).
     const auto snap = emu_->snapshot();
-    EXPECT_EQ(snap.controller.mode, hydraulics::ControlMode::kSafeZero);
-    for (double v : snap.controller.valve) EXPECT_EQ(v, 0.0);
+    EXPECT_EQ(snap.firmware.control_mode, 3u);
+    for (double v : snap.firmware.valve) EXPECT_EQ(v, 0.0);
     EXPECT_NE(r.out.find("controller: control_mode 3 (safe zero)"), std::string::npos) << r.out;
     const auto cmds = emu_->recorded_commands();
     ASSERT_GE(cmds.size(), 15u);
@@ -304,8 +305,8 @@ TEST_F(TrackerCommandsTest, FaultsMidRunStopMotionAndAreReported) {
   const auto cmds = emu_->recorded_commands();
   ASSERT_GE(cmds.size(), 15u);
   EXPECT_TRUE(cmds.back().IsZero()) << r.out;
-  EXPECT_EQ(emu_->snapshot().controller.rx_seq, cmds.back().seq);
-  EXPECT_EQ(emu_->snapshot().controller.mode, hydraulics::ControlMode::kSafeZero);
+  EXPECT_EQ(emu_->snapshot().firmware.rx_seq, cmds.back().seq);
+  EXPECT_EQ(emu_->snapshot().firmware.control_mode, 3u);
   EXPECT_NE(r.out.find("controller: control_mode 3 (safe zero)"), std::string::npos) << r.out;
 }
 
@@ -389,6 +390,49 @@ TEST_F(TrackerCommandsTest, TasksPositionsTheMachineAndReportsEachTask) {
   const auto cmds = emu_->recorded_commands();
   ExpectWithinLimits(cmds);
   ExpectReleasedWithAckedZero(cmds);
+}
+
+// A task that starts on the negative swing side (as P04 does, at -45 deg): the controller
+// reports 315 deg, the link unwraps it, and the positioner swings there, not to +110.
+TEST_F(TrackerCommandsTest, TasksStartingAtANegativeSwingArePositioned) {
+  const hydraulics::Linkage l(params_.linkage);
+  const core::Kinematics& kin = core::Kinematics::Default();
+  planning::TaskFile f;
+  f.description = "a task at -45 deg swing (tracker_commands_test)";
+  planning::WaypointTask t;
+  t.name = "NEG";
+  const core::JointArray q{l.JointFromCylinder(core::kBoom, cfg_.initial_cyl_m[0]),
+                           l.JointFromCylinder(core::kStick, cfg_.initial_cyl_m[1]),
+                           l.JointFromCylinder(core::kBucket, cfg_.initial_cyl_m[2]),
+                           core::DegToRad(-45.0)};
+  t.initial_joints = q;
+  t.initial_tip = kin.Tip(q);
+  t.initial_pitch = kin.Pitch(q);
+  t.waypoints.mode = planning::TaskMode::kApproach;
+  t.waypoints.target_pitch = core::DegToRad(70.0);
+  const Eigen::Vector3d goal = t.initial_tip + Eigen::Vector3d(0.1, 0.1, 0.05);
+  t.waypoints.points = {t.initial_tip, 0.5 * (t.initial_tip + goal), goal};
+  t.waypoints.intermediate_tolerance_m = 0.02;
+  t.waypoints.endpoint_tolerance_m = 0.02;
+  f.tasks.push_back(t);
+  planning::SaveTaskFile(f, Path("neg.yaml"));
+  WritePolicy(Path("zero.bin"), 0.0, 1);
+  const ProcResult r = Deploy("tasks --policy " + Path("zero.bin") + " --tasks " +
+                              Path("neg.yaml") + " --episode-time 0.5 --json " + Path("n.json"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("fault:"), std::string::npos) << r.out;
+  const std::string json = ReadAll(Path("n.json"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      json, m,
+      std::regex(R"("positioned":true,"joint_error_rad":\[[^\]]*\],"position_error_max_deg":([0-9.e-]+))")))
+      << json << "\n" << r.out;
+  EXPECT_LE(std::stod(m[1]), 2.0) << m[0];
+  const double yaw_deg = core::RadToDeg(emu_->snapshot().position[core::kSwing]);
+  std::printf("negative-swing start: positioned at %.2f deg (target -45), error %s deg\n", yaw_deg,
+              m[1].str().c_str());
+  EXPECT_NEAR(yaw_deg, -45.0, 2.0);
+  ExpectWithinLimits(emu_->recorded_commands());
 }
 
 // With a trained policy (AUTODIG_TRACKER_POLICY), the paper's P01-P10 protocol on the emulator;

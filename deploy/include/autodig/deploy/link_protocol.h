@@ -38,6 +38,41 @@ struct WireCommand {
   bool IsZero() const;
 };
 
+// ---- Signs: the one place where the project's convention meets the wire's ------------------
+//
+// Inside the project (core::Command, hydraulics::kCommandToRate, the manual/joystick schema):
+// positive boom / stick LENGTHEN their cylinders, positive bucket SHORTENS the bucket cylinder,
+// positive swing increases the reported swing angle. On the wire (STM32-LINK.md sign table) the
+// manual schema means the same; the velocity schema's positive boom_mps / stick_mps SHORTEN
+// (the firmware's velocity targets are -1000 x boom_mps, -1000 x stick_mps, +1000 x bucket_mps,
+// swing_radps in deg/s, all in the internal convention). So only velocity boom and stick flip.
+// Stm32Machine and the emulator's firmware model both convert through these functions, and no
+// other code negates an axis for the link.
+
+// Per-axis factor wire = factor * internal (= internal * factor back; each is +-1).
+core::AxisArray WireSigns(core::CommandMode mode);
+// Internal command values -> the values sent in `mode`'s schema, and back.
+core::AxisArray InternalToWire(core::CommandMode mode, const core::AxisArray& internal);
+core::AxisArray WireToInternal(core::CommandMode mode, const core::AxisArray& wire);
+
+// Telemetry loop columns. boom_v_ref_mmps .. swing_v_ref_degps carry the velocity reference in
+// the velocity schema's wire signs (the firmware prints -target for boom and stick, i.e. 1000 x
+// the command it received, and 0 once a limit applies); pid_out_* carry the valve command in the
+// firmware's axis sign, which is the internal convention. These give both in internal signs.
+core::AxisArray TelemetryVRefToInternal(const std::array<double, 4>& v_ref);
+core::AxisArray TelemetryPidOutToInternal(const std::array<double, 4>& pid_out);
+
+// fault_flags bit 4: set whenever a command was received once but none is valid now (after a
+// watchdog timeout or a rejected command, until the next valid command), together with
+// command_timed_out = 1. The controller's normal idle state, not a hardware fault.
+inline constexpr std::uint32_t kFaultCommandTimeout = 1u << 4;
+
+// The telemetry's swing_angle_deg is the IMU's yaw wrapped into [0, 360) (350 means 10 deg to
+// the negative side). This gives the continuous signed angle [deg]: the branch of `reported`
+// nearest `previous` (the last unwrapped value), or nearest 0 when there is none (the swing is
+// limited to +-110 deg, so at start the branch within (-180, 180] is the machine's).
+double UnwrapSwingDeg(double reported_deg, std::optional<double> previous_deg);
+
 // Decimals used for command values on the wire (1e-6 m/s, 1e-6 of full action).
 inline constexpr int kCommandDecimals = 6;
 
@@ -50,8 +85,9 @@ double WireRound(double v);
 // std::invalid_argument naming the axis for a non-finite value.
 std::string EncodeCommand(const WireCommand& cmd);
 
-// Parses one command line the way the STM32 does: a flat JSON object with exactly the keys of
-// its schema. Unknown schema, a missing, duplicate or extra key, a non-number, a non-finite
+// Strict, canonical decode of one command line (tests, tools: what EncodeCommand writes, and
+// nothing else): a flat JSON object with exactly the keys of its schema. The STM32 itself is far
+// more lenient; its parser is ParseCommandLikeFirmware (stm32_firmware.h). Unknown schema, a missing, duplicate or extra key, a non-number, a non-finite
 // number, a sequence/stamp that is not an unsigned 32-bit integer, or trailing text give
 // nullopt and *error naming the key and what was expected.
 std::optional<WireCommand> ParseCommand(std::string_view line, std::string* error);

@@ -11,10 +11,17 @@
 //    at once) and then nothing, so that the STM32's 300-ms watchdog drops it to mode 3.
 //
 // Faults (latched until ClearFault(); reported by fault()): a row that does not parse (after
-// the first valid one), a telemetry header that differs, a stale sensor_seq, estop, nonzero
-// fault_flags, an unexpected control_mode (one other than 3 and the claimed mode once a claim
-// was sent), no telemetry for row_timeout_s, or a link error. A fault stops commanding motion
-// (zero of the active mode, then silence) and refuses Activate() until cleared.
+// the first valid one), a telemetry header that differs, a stale sensor_seq, estop, a fault
+// bit other than kFaultCommandTimeout in fault_flags, an unexpected control_mode (one other than
+// 3 and the claimed mode once a claim was sent), no telemetry for row_timeout_s, or a link
+// error. A fault stops commanding motion (zero of the active mode, then silence) and refuses
+// Activate() until cleared. fault_flags 0x10 with command_timed_out = 1 is the controller's
+// idle state after a watchdog timeout or a rejected command: no fault, and not passed on in
+// MachineState::fault_flags (MachineState::command_timed_out says it).
+//
+// Signs: Write() takes the project's convention (core::Command) and sends the wire's
+// (InternalToWire); the state is in the project's convention too. The swing angle is unwrapped
+// from the telemetry's [0, 360) into a continuous signed angle (UnwrapSwingDeg).
 //
 // Timing: every row is stamped on arrival with one monotonic clock (seconds of
 // std::chrono::steady_clock); AckTime(seq) is when a row first carried command_rx_seq >= seq.
@@ -134,6 +141,8 @@ class Stm32Machine : public core::Machine {
   std::uint32_t sensor_seq_ = 0;
   std::uint32_t sensor_changed_ms_ = 0;
   bool have_sensor_ = false;
+  // The unwrapped swing angle of the last row [deg].
+  std::optional<double> swing_deg_;
 
   core::MachineState state_;
   bool state_valid_ = false;
