@@ -421,8 +421,9 @@ int BenchSoil(const std::vector<std::string>& argv) {
       std::unique_ptr<mission::WaypointFollower> follower;
       if (method == mission::DigMethod::kFixedDig) {
         fixed = std::make_unique<mission::SetpointRoutine>(
-            mission::MakeFixedDig(s.cycle.fixed_dig, s.linkage));
-        sim.machine().Activate(core::CommandMode::kNormalized);
+            mission::MakeFixedDig(s.cycle.fixed_dig, s.linkage,
+                                  planning::AxisLimitsFromParams(s.machine)));
+        sim.machine().Activate(core::CommandMode::kVelocity);
       } else {
         const auto plan =
             mission::PlanReferenceDig(s.cycle.reference_dig, s.ik, s.linkage, s.target, zs, q0);

@@ -2,7 +2,9 @@
 <!-- The scaled hydraulic excavator: the single source of autodig's geometry.
      Kinematic chain, masses and frames from MACHINE-FACTS.md (root frame fk_root: X forward,
      Y left, Z up). Joint limits are the ranges the cylinder strokes allow (see
-     assets/machines/training.yaml, linkage) with a small margin; the swing is limited to ±110°.
+     assets/machines/training.yaml, linkage: boom 0.151-1.344, stick 1.268-2.792, bucket
+     2.012-3.789 rad over the 80-190, 60-220, 60-160 mm strokes) with about 0.02 rad of margin;
+     the swing is limited to ±110°.
      Shapes are simple boxes: they are what MuJoCo renders and what the LiDAR rays hit. -->
 <robot name="scaled_excavator">
   <mujoco>
@@ -54,7 +56,7 @@
     <child link="boom_link"/>
     <origin xyz="0.05 0 0" rpy="0 0.52 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.25" upper="1.22" effort="2000" velocity="1.0"/>
+    <limit lower="0.13" upper="1.37" effort="2000" velocity="1.0"/>
   </joint>
 
   <link name="boom_link">
@@ -74,7 +76,7 @@
     <child link="arm_link"/>
     <origin xyz="0.78 0 0" rpy="0 2.95 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.80" upper="2.52" effort="1000" velocity="1.0"/>
+    <limit lower="1.24" upper="2.82" effort="1000" velocity="1.0"/>
   </joint>
 
   <link name="arm_link">
@@ -94,7 +96,7 @@
     <child link="bucket_link"/>
     <origin xyz="0.35 0 0" rpy="0 3.67 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="1.60" upper="4.40" effort="500" velocity="2.0"/>
+    <limit lower="1.99" upper="3.81" effort="500" velocity="2.0"/>
   </joint>
 
   <link name="bucket_link">

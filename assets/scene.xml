@@ -51,8 +51,8 @@
       <geom name="soil" type="hfield" hfield="soil" material="soil" contype="1" conaffinity="1"/>
     </body>
     <!-- Truck on a 500-kg platform scale; bed inner 0.6 x 0.5 m, bed floor Z -0.45, rim Z -0.25,
-         within dumping reach (why not at the paper's unloading location: assets/soil/default.yaml). -->
-    <body name="scale" pos="-0.2 -0.85 -0.97">
+         centred under the unloading target (-0.2, -0.9, 0.1) (assets/soil/default.yaml). -->
+    <body name="scale" pos="-0.2 -0.9 -0.97">
       <geom name="scale_platform" type="box" size="0.45 0.40 0.03" material="scale"/>
       <body name="truck" pos="0 0 0.03">
         <geom name="truck_chassis" type="box" pos="0 0 0.24" size="0.36 0.30 0.24" material="truck"/>

@@ -2,6 +2,7 @@
 set(AUTODIG_EVAL_SOURCES
   src/target_study.cc
   src/payload_study.cc
+  src/sim2real.cc
 )
 autodig_add_library(eval
   SOURCES ${AUTODIG_EVAL_SOURCES}

@@ -6,43 +6,36 @@
 # positive swing increases yaw. Positions and end stops are encoder readings / yaw.
 
 linkage:
-  # Triangle: L = l0 + encoder, L^2 = a^2 + b^2 - 2ab cos(theta), joint = offset + sign*theta.
-  # Boom: lengthening lowers the boom, +1.13 rad at 80 mm to -0.17 rad at 190 mm.
+  # The real machine's sensor maps (MACHINE-FACTS "From sensors to joint angles"): the runtime
+  # uses each reported angle [rad] directly as the URDF joint value. Boom and bucket: polynomial
+  # fits to the logged sweeps in assets/data/real-machine, joint = c0 + c1 e + c2 e^2 (e encoder
+  # [m]), as `autodig calibrate --sweeps assets/data/real-machine` writes them (straight lines:
+  # the sweeps do not cover the strokes' lower ends, so a quadratic would be extrapolated).
+  # Boom: angle = 0.62118 L - 41.040 deg (L mm; RMS 0.83 deg over 97-198 mm); grows with the
+  # cylinder; 80-190 mm (firmware stroke).
   boom:
-    a_m: 0.30
-    b_m: 0.10
-    l0_m: 0.18978553
-    offset_rad: 2.23
-    joint_sign: -1
+    coeffs: [-0.7162793, 10.841684, 0.0]
     stroke_min_m: 0.080
     stroke_max_m: 0.190
-  # Stick (MACHINE-FACTS): L = 250 mm + encoder, sides 420/120 mm, arm_joint = theta + 0.55.
+  # Stick: L = 250 mm + encoder, sides 420/120 mm, arm_joint = 180 deg - theta, 60-220 mm.
   stick:
     a_m: 0.42
     b_m: 0.12
     l0_m: 0.25
-    offset_rad: 0.55
-    joint_sign: 1
+    offset_rad: 3.141592653589793
+    joint_sign: -1
     stroke_min_m: 0.060
     stroke_max_m: 0.220
-  # Bucket four-bar in the arm_link x-z plane: lengthening opens the bucket,
-  # 1.70 rad (curled) at 60 mm to ~4.30 rad (open) at 160 mm; transmission angles >= 45 deg.
+  # Bucket: angle = 275.098 - 0.99148 L deg (RMS 2.7 deg over 86-170 mm, ~7 deg of pot
+  # hysteresis); falls with the cylinder (short = open, long = curled); 60-160 mm.
   bucket:
-    bucket_pivot_x_m: 0.35
-    bucket_pivot_z_m: 0.0
-    cylinder_base_x_m: 0.035
-    cylinder_base_z_m: -0.020
-    rocker_pivot_x_m: 0.326
-    rocker_pivot_z_m: 0.036
-    rocker_length_m: 0.084
-    coupler_length_m: 0.048
-    crank_length_m: 0.042
-    crank_angle_offset_rad: -4.0758
-    l0_m: 0.1769
+    coeffs: [4.8013715, -17.304576, 0.0]
     stroke_min_m: 0.060
     stroke_max_m: 0.160
-    rocker_branch: -1
-    crank_branch: -1
+  # The runtime's normalized cylinder units (n = +1 at the short end): Fixed Dig / Fixed Dump.
+  normalized:
+    lo_m: [0.070, 0.060, 0.060]
+    hi_m: [0.190, 0.210, 0.170]
   swing_limit_rad: 1.9198621771937625   # 110 deg
 
 hydraulics:
@@ -88,8 +81,11 @@ hydraulics:
 controller:
   # [boom, stick, bucket, swing]
   manual_dead_zone: [0.15, 0.15, 0.15, 0.15]
-  # Feedforward u = v_ref / ff_full_scale (mm/s, swing deg/s): gains 1/30, 1/60, 1/61, 1/50 (+)
-  # and 1/30, 1/42.5, 1/36.5, 1/50 (-).
+  # Feedforward u = v_ref / ff_full_scale (mm/s, swing deg/s) per COMMAND direction, which is
+  # the sign of the firmware's loop target (boom/stick: -1000 x the wire reference, positive
+  # lengthening; bucket: +1000 x the reference, positive shortening): boom 1/30 both ways,
+  # stick 1/60 lengthening and 1/42.5 shortening, bucket 1/61 shortening and 1/36.5
+  # lengthening, swing 1/50 (checked against the firmware's own loop test).
   ff_full_scale_pos: [30, 60, 61, 50]
   ff_full_scale_neg: [30, 42.5, 36.5, 50]
   kp: [0.003, 0.003, 0.003, 0.01]

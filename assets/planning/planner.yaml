@@ -19,7 +19,7 @@ waypoints:
   transport_pitch_deg: 180.0
   intermediate_tolerance_m: 0.40
   endpoint_tolerance_m: 0.25
-  unload_xyz_m: [-0.2, -1.4, 0.1]
+  unload_xyz_m: [-0.2, -0.9, 0.1]
   unload_radius_m: 0.25
 ik:
   swing_limit_deg: 110.0

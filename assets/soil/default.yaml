@@ -41,17 +41,13 @@ fee:
 relax:
   passes_per_step: 2
   max_cells_per_pass: 256
-# Bed of the truck in assets/scene.xml. Placed where this machine can dump into it, 0.55 m
-# closer than the paper's unloading location (-0.2, -1.4, 0.1): there the bed's inner edge would
-# be 1.15 m from the swing axis, while the bucket pivot reaches at most ~1.15 m (URDF lengths +
-# cylinder strokes), the curl range cannot hold a carrying pitch with the stick out and the boom
-# up, and opening the bucket pours over the teeth, on the machine side of the pivot: no dump
-# from a reachable pose lands in that bed (measured: `autodig soil demo` with the truck there
-# weighs 0-2 kg of a 7-kg scoop). Here the bed spans 0.6-1.1 m from the axis. The tracker's
-# protocol tasks keep the paper's unloading location (assets/planning/planner.yaml).
+# Bed of the truck in assets/scene.xml, centred under the unloading target of every catalog of
+# the paper's runs, (-0.2, -0.9, 0.1) (MACHINE-FACTS; assets/planning/planner.yaml): the bed
+# spans about 0.65-1.16 m from the swing axis. The truck's real pose and bed size are not
+# published; the bed size is the scene's.
 truck:
   center_x: -0.2
-  center_y: -0.85
+  center_y: -0.9
   length_x: 0.6
   width_y: 0.5
   floor_z: -0.42

@@ -33,14 +33,16 @@ PhaseRun RunDigPhase(MotionInterface* motion, DigMethod method, const DigCycleCo
   PhaseRun out;
   const hydraulics::Linkage linkage(machine_params.linkage);
   if (method == DigMethod::kFixedDig) {
-    SetpointRoutine dig = MakeFixedDig(c.fixed_dig, linkage);
+    SetpointRoutine dig =
+        MakeFixedDig(c.fixed_dig, linkage, planning::AxisLimitsFromParams(machine_params));
     const LoopRun r =
-        RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kNormalized, &dig,
+        RunOwnedLoop(motion, DigMethodName(method), core::CommandMode::kVelocity, &dig,
                      kRoutineCycles, "cycle cap reached before the routine finished");
     out.duration_s = r.duration_s;
     out.stages = dig.reports();
-    out.ok = r.ok;
+    out.ok = r.ok && !dig.failed();
     if (!r.ok) out.error = "fixed dig: " + r.error;
+    else if (dig.failed()) out.error = "fixed dig: " + TimeoutError(dig);
     return out;
   }
   const PlannedPath plan =
@@ -82,13 +84,14 @@ PhaseRun RunCarryPhase(MotionInterface* motion, const DigCycleConfig& c,
 PhaseRun RunDumpPhase(MotionInterface* motion, const DigCycleConfig& c,
                       const hydraulics::MachineParams& machine_params) {
   PhaseRun out;
-  SetpointRoutine dump = MakeFixedDump(c.fixed_dump, hydraulics::Linkage(machine_params.linkage));
-  const LoopRun r = RunOwnedLoop(motion, "fixed_dump", core::CommandMode::kNormalized, &dump,
+  SetpointRoutine dump = MakeFixedDump(c.fixed_dump, hydraulics::Linkage(machine_params.linkage),
+                                       planning::AxisLimitsFromParams(machine_params));
+  const LoopRun r = RunOwnedLoop(motion, "fixed_dump", core::CommandMode::kVelocity, &dump,
                                  kRoutineCycles, "cycle cap reached before the routine finished");
   out.duration_s = r.duration_s;
   out.stages = dump.reports();
-  if (!r.ok) {
-    out.error = "fixed dump: " + r.error;
+  if (!r.ok || dump.failed()) {
+    out.error = "fixed dump: " + (r.ok ? TimeoutError(dump) : r.error);
     return out;
   }
   std::string why;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "autodig/hydraulics/actuator.h"
@@ -14,14 +15,16 @@ constexpr double kClockEps = 1e-9;
 }  // namespace
 
 SetpointRoutine::SetpointRoutine(std::vector<SetpointStage> stages,
-                                 const hydraulics::Linkage& linkage)
-    : stages_(std::move(stages)), linkage_(linkage) {
+                                 const hydraulics::Linkage& linkage,
+                                 const planning::AxisLimits& limits)
+    : stages_(std::move(stages)), linkage_(linkage), limits_(limits) {
   for (auto& s : stages_) {
-    if (!(s.action > 0.0 && s.action <= 1.0))
-      throw std::invalid_argument("mission: stage '" + s.name + "': action must be in (0, 1]");
-    if (!(s.tolerance >= 0.0) || !(s.hold_s >= 0.0) || !(s.timeout_s >= 0.0))
+    if (!(s.min_speed > 0.0 && s.max_speed <= 1.0 && s.min_speed <= s.max_speed))
       throw std::invalid_argument("mission: stage '" + s.name +
-                                  "': tolerance, hold_s and timeout_s must be >= 0");
+                                  "': speeds must satisfy 0 < min_speed <= max_speed <= 1");
+    if (!(s.gain >= 0.0) || !(s.tolerance >= 0.0) || !(s.hold_s >= 0.0) || !(s.timeout_s >= 0.0))
+      throw std::invalid_argument("mission: stage '" + s.name +
+                                  "': gain, tolerance, hold_s and timeout_s must be >= 0");
     for (double& t : s.target)
       if (!std::isnan(t)) t = std::clamp(t, -1.0, 1.0);
   }
@@ -31,6 +34,7 @@ SetpointRoutine::SetpointRoutine(std::vector<SetpointStage> stages,
 
 void SetpointRoutine::Start() {
   stage_ = 0;
+  failed_ = false;
   started_ = false;
   holding_ = false;
   complete_.fill(false);
@@ -66,7 +70,7 @@ void SetpointRoutine::FinishMotion(const core::MachineState& s, bool timed_out) 
 }
 
 core::Command SetpointRoutine::Step(const core::MachineState& s) {
-  core::Command cmd = core::Command::Zero(core::CommandMode::kNormalized);
+  core::Command cmd = core::Command::Zero(core::CommandMode::kVelocity);
   while (!done()) {
     const SetpointStage& st = stages_[stage_];
     if (!started_) {
@@ -89,13 +93,23 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
       if (!complete_[a] && std::abs(e) <= st.tolerance) complete_[a] = true;
       if (complete_[a]) continue;
       all_complete = false;
-      // A positive action lengthens boom and stick, shortens the bucket (rate sign flipped).
-      cmd.value[a] = (e > 0 ? 1.0 : -1.0) * hydraulics::kCommandToRate[a] * st.action;
+      // Raising n shortens a cylinder (NormalizedPerMetre < 0; swing: raises the yaw); the
+      // command's sign follows from the rate sign of its axis (positive bucket shortens).
+      const double rate_sign = (e > 0 ? 1.0 : -1.0) * (linkage_.NormalizedPerMetre(core::Axis(a)) > 0 ? 1.0 : -1.0);
+      const double dir = rate_sign * hydraulics::kCommandToRate[a];
+      const double fraction = std::clamp(st.gain * std::abs(e), st.min_speed, st.max_speed);
+      cmd.value[a] = dir * fraction * (dir > 0 ? limits_.speed_pos[a] : limits_.speed_neg[a]);
     }
-    const bool timed_out = s.stamp_s - stage_t0_ + kClockEps >= st.timeout_s;
-    if (all_complete || timed_out) {
-      FinishMotion(s, !all_complete);
-      cmd = core::Command::Zero(core::CommandMode::kNormalized);
+    const bool timed_out = !all_complete && s.stamp_s - stage_t0_ + kClockEps >= st.timeout_s;
+    if (timed_out) {
+      // Terminal: the cycle stops here.
+      FinishMotion(s, true);
+      failed_ = true;
+      return core::Command::Zero(core::CommandMode::kVelocity);
+    }
+    if (all_complete) {
+      FinishMotion(s, false);
+      cmd = core::Command::Zero(core::CommandMode::kVelocity);
       continue;  // a zero hold of 0 s moves straight on
     }
     return cmd;
@@ -103,10 +117,23 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
   return cmd;
 }
 
+std::string TimeoutError(const SetpointRoutine& routine) {
+  const StageReport& r = routine.reports().back();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "stage '%s' not complete after %.1f s (terminal)",
+                r.name.c_str(), r.duration_s);
+  return buf;
+}
+
 RoutineRun RunRoutine(core::Machine* machine, SetpointRoutine* routine, int max_cycles) {
-  const LoopRun r = RunControlLoop(machine, core::CommandMode::kNormalized, routine, max_cycles,
+  const LoopRun r = RunControlLoop(machine, core::CommandMode::kVelocity, routine, max_cycles,
                                    "cycle cap reached before the routine finished");
-  return RoutineRun{r.ok, r.error, r.cycles, r.duration_s};
+  RoutineRun out{r.ok, r.error, r.cycles, r.duration_s};
+  if (out.ok && routine->failed()) {
+    out.ok = false;
+    out.error = TimeoutError(*routine);
+  }
+  return out;
 }
 
 }  // namespace autodig::mission

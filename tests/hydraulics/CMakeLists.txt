@@ -3,11 +3,11 @@ autodig_add_test(hydraulics_test
           identify_test.cc
   DEPS autodig::hydraulics)
 
-# The machine's own logs; the real sweeps come from the shared data folder beside the checkout
-# (tests that need them skip when it is absent).
-set(AUTODIG_REAL_MACHINE_DATA "${CMAKE_SOURCE_DIR}/../shared/data/real-machine" CACHE PATH
-    "Folder of the real machine's logs (boom.csv, arm.csv, bucket.csv)")
+# The machine's own logs: the real single-axis sweeps (boom.csv, arm.csv, bucket.csv), copied
+# into assets/data/real-machine from the controller firmware's public repository.
+set(AUTODIG_REAL_MACHINE_DATA "${CMAKE_SOURCE_DIR}/assets/data/real-machine")
 autodig_add_test(hydraulics_machine_log_test SOURCES machine_log_test.cc identify_real_test.cc
+  calibration_test.cc
   DEPS autodig::hydraulics)
 target_compile_definitions(hydraulics_machine_log_test
   PRIVATE AUTODIG_REAL_MACHINE_DATA="${AUTODIG_REAL_MACHINE_DATA}")

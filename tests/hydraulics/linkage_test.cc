@@ -1,5 +1,6 @@
-// Tests for hydraulics/linkage.h: cylinder <-> joint maps of boom, stick (triangles) and bucket
-// (four-bar), both directions, the Jacobian, ranges and sign conventions.
+// Tests for hydraulics/linkage.h: the real machine's cylinder <-> joint maps (boom and bucket
+// fitted polynomials, stick law of cosines), both directions, the Jacobian, ranges, sign
+// conventions and the runtime's normalized units.
 #include "autodig/hydraulics/linkage.h"
 
 #include <gtest/gtest.h>
@@ -40,30 +41,34 @@ TEST(LinkageTest, JointCylinderJointRoundTripOverWholeRange) {
   }
 }
 
-TEST(LinkageTest, RangesAndSensesAsSpecified) {
+TEST(LinkageTest, RangesAndSensesOfTheRealMachine) {
   const Linkage l{LinkageParams{}};
-  // Boom: lengthening lowers it, ~+1.13 rad at 80 mm to ~-0.17 rad at 190 mm.
-  EXPECT_NEAR(l.JointFromCylinder(core::kBoom, 0.080), 1.13, 0.01);
-  EXPECT_NEAR(l.JointFromCylinder(core::kBoom, 0.190), -0.17, 0.01);
-  // Stick: ~0.90 rad at 60 mm, ~2.42 rad at 220 mm (MACHINE-FACTS law of cosines + 0.55 rad).
-  EXPECT_NEAR(l.JointFromCylinder(core::kStick, 0.060), 0.90, 0.01);
-  EXPECT_NEAR(l.JointFromCylinder(core::kStick, 0.220), 2.42, 0.01);
-  // Bucket: lengthening opens it, ~1.70 rad (curled) to ~4.30 rad (open), ~150 deg of travel.
-  EXPECT_NEAR(l.JointFromCylinder(core::kBucket, 0.060), 1.70, 0.01);
-  EXPECT_NEAR(l.JointFromCylinder(core::kBucket, 0.160), 4.30, 0.03);
-  EXPECT_NEAR(core::RadToDeg(l.JointMax(core::kBucket) - l.JointMin(core::kBucket)), 150.0, 3.0);
+  // The calibrated fit (MACHINE-FACTS: ~ 0.6214 L - 41.07 deg): grows with the cylinder.
+  EXPECT_NEAR(core::RadToDeg(l.JointFromCylinder(core::kBoom, 0.120)), 0.62118 * 120 - 41.040,
+              2e-3);
+  EXPECT_NEAR(l.JointFromCylinder(core::kBoom, 0.190), 1.344, 0.005);
+  // Stick: 180 deg - theta, ~160 deg at 60 mm to ~73 deg at 220 mm.
+  EXPECT_NEAR(core::RadToDeg(l.JointFromCylinder(core::kStick, 0.060)), 160.0, 0.5);
+  EXPECT_NEAR(core::RadToDeg(l.JointFromCylinder(core::kStick, 0.220)), 72.6, 0.5);
+  // Bucket: the fit 275.098 - 0.99148 L deg (MACHINE-FACTS ~ 278.17 - 1.018 L): falls with the
+  // cylinder (short = open), about 2.03 .. 3.76 rad over 60-160 mm.
+  EXPECT_NEAR(core::RadToDeg(l.JointFromCylinder(core::kBucket, 0.100)), 275.098 - 99.148, 2e-3);
+  EXPECT_NEAR(l.JointMax(core::kBucket), 3.763, 0.002);
+  EXPECT_NEAR(l.JointMin(core::kBucket), 2.033, 0.002);
   EXPECT_DOUBLE_EQ(l.StrokeMin(core::kBoom), 0.080);
   EXPECT_DOUBLE_EQ(l.StrokeMax(core::kStick), 0.220);
   EXPECT_DOUBLE_EQ(l.StrokeMax(core::kBucket), 0.160);
   EXPECT_NEAR(l.StrokeMax(core::kSwing), core::DegToRad(110.0), 1e-12);
   EXPECT_LT(l.JointMin(core::kBoom), l.JointMax(core::kBoom));
-  EXPECT_DOUBLE_EQ(l.JointMin(core::kBoom), l.JointFromCylinder(core::kBoom, 0.190));
+  EXPECT_DOUBLE_EQ(l.JointMax(core::kBoom), l.JointFromCylinder(core::kBoom, 0.190));
+  EXPECT_DOUBLE_EQ(l.JointMin(core::kStick), l.JointFromCylinder(core::kStick, 0.220));
+  EXPECT_DOUBLE_EQ(l.JointMin(core::kBucket), l.JointFromCylinder(core::kBucket, 0.160));
 }
 
 TEST(LinkageTest, StrictlyMonotonicWithTheMachinesSigns) {
   const Linkage l{LinkageParams{}};
-  // Expected sense of dq/dL: boom -, stick +, bucket +.
-  const double sense[] = {-1.0, 1.0, 1.0};
+  // Expected sense of dq/dL: boom +, stick -, bucket -.
+  const double sense[] = {1.0, -1.0, -1.0};
   for (Axis a : kCyl) {
     double prev = l.JointFromCylinder(a, l.StrokeMin(a));
     for (int i = 1; i <= kN; ++i) {
@@ -73,6 +78,21 @@ TEST(LinkageTest, StrictlyMonotonicWithTheMachinesSigns) {
       prev = q;
     }
   }
+}
+
+TEST(LinkageTest, QuadraticMapsInvertOnTheirMonotonicBranch) {
+  LinkageParams p;
+  // A curved fit, as `autodig calibrate` may write: slope stays negative over the stroke.
+  p.bucket.coeffs = {5.2, -24.0, 30.0};
+  const Linkage l{p};
+  for (int i = 0; i <= 100; ++i) {
+    const double e = 0.06 + 0.1 * i / 100;
+    EXPECT_NEAR(l.CylinderFromJoint(core::kBucket, l.JointFromCylinder(core::kBucket, e)), e,
+                1e-12);
+  }
+  p.bucket.coeffs = {5.2, -24.0, 120.0};  // vertex at 0.1 m: not monotonic
+  EXPECT_NE(Linkage::Check(p).find("linkage.bucket.coeffs"), std::string::npos)
+      << Linkage::Check(p);
 }
 
 TEST(LinkageTest, DlDqMatchesFiniteDifferences) {
@@ -93,9 +113,9 @@ TEST(LinkageTest, DlDqMatchesFiniteDifferences) {
     EXPECT_GT(smallest, 0.010) << core::kAxisNames[a];
   }
   const double qmid = 0.5 * (l.JointMin(core::kBoom) + l.JointMax(core::kBoom));
-  EXPECT_LT(l.DlDq(core::kBoom, qmid), 0.0);
-  EXPECT_GT(l.DlDq(core::kStick, 1.5), 0.0);
-  EXPECT_GT(l.DlDq(core::kBucket, 3.0), 0.0);
+  EXPECT_GT(l.DlDq(core::kBoom, qmid), 0.0);
+  EXPECT_LT(l.DlDq(core::kStick, 1.5), 0.0);
+  EXPECT_LT(l.DlDq(core::kBucket, 3.0), 0.0);
   EXPECT_EQ(l.DlDq(core::kSwing, 0.3), 1.0);
 }
 
@@ -105,19 +125,26 @@ TEST(LinkageTest, StickReportedAngleIs180MinusTheta) {
     const double L = 0.250 + e;
     const double theta = std::acos((0.42 * 0.42 + 0.12 * 0.12 - L * L) / (2 * 0.42 * 0.12));
     EXPECT_NEAR(l.StickReportedAngle(e), core::kPi - theta, 1e-12);
-    EXPECT_NEAR(l.JointFromCylinder(core::kStick, e), theta + 0.55, 1e-12);
+    EXPECT_NEAR(l.JointFromCylinder(core::kStick, e), core::kPi - theta, 1e-12);
   }
 }
 
-TEST(LinkageTest, NormalizeMapsStrokeToMinusOneOne) {
+TEST(LinkageTest, NormalizedUnitsAreTheRuntimes) {
   const Linkage l{LinkageParams{}};
-  for (Axis a : {core::kBoom, core::kStick, core::kBucket, core::kSwing}) {
-    EXPECT_NEAR(l.Normalize(a, l.StrokeMin(a)), -1.0, 1e-12);
-    EXPECT_NEAR(l.Normalize(a, l.StrokeMax(a)), 1.0, 1e-12);
-    EXPECT_NEAR(l.Normalize(a, 0.5 * (l.StrokeMin(a) + l.StrokeMax(a))), 0.0, 1e-12);
+  // n = 1 - 2 (L - lo) / (hi - lo): +1 at the short end; ranges 70-190, 60-210, 60-170 mm.
+  const double lo[] = {0.070, 0.060, 0.060}, hi[] = {0.190, 0.210, 0.170};
+  for (Axis a : kCyl) {
+    EXPECT_NEAR(l.Normalize(a, lo[a]), 1.0, 1e-12);
+    EXPECT_NEAR(l.Normalize(a, hi[a]), -1.0, 1e-12);
+    EXPECT_NEAR(l.Normalize(a, 0.5 * (lo[a] + hi[a])), 0.0, 1e-12);
     EXPECT_NEAR(l.Denormalize(a, l.Normalize(a, 0.1234)), 0.1234, 1e-12);
+    EXPECT_EQ(l.Normalize(a, hi[a] + 0.05), -1.0);  // clamped
+    EXPECT_LT(l.NormalizedPerMetre(a), 0.0);
   }
-  EXPECT_NEAR(l.Denormalize(core::kBoom, 0.0), 0.135, 1e-12);
+  // Fixed Dig's bucket -0.89 is 164 mm, beyond the 160-mm stroke (MACHINE-FACTS note).
+  EXPECT_NEAR(l.Denormalize(core::kBucket, -0.89), 0.16395, 1e-9);
+  EXPECT_NEAR(l.Normalize(core::kBucket, 0.160), -0.818182, 1e-6);
+  EXPECT_NEAR(l.Denormalize(core::kBoom, 0.26), 0.1144, 1e-12);
 }
 
 TEST(LinkageTest, SwingIsIdentity) {
@@ -126,23 +153,23 @@ TEST(LinkageTest, SwingIsIdentity) {
   EXPECT_EQ(l.CylinderFromJoint(core::kSwing, -0.4), -0.4);
 }
 
-TEST(LinkageTest, RejectsGeometryThatDoesNotCloseOrIsSingular) {
+TEST(LinkageTest, RejectsMapsThatAreNotMonotonicOrDoNotClose) {
   LinkageParams p;
-  p.bucket.crank_length_m = 0.2;  // the coupler can no longer reach the bucket pin
-  EXPECT_NE(Linkage::Check(p).find("linkage.bucket"), std::string::npos) << Linkage::Check(p);
+  p.boom.coeffs = {0.5, 0.0, 0.0};  // the angle does not depend on the cylinder
+  EXPECT_NE(Linkage::Check(p).find("linkage.boom.coeffs"), std::string::npos) << Linkage::Check(p);
   EXPECT_THROW(Linkage{p}, std::invalid_argument);
 
   p = LinkageParams{};
-  p.boom.l0_m = 0.30;  // L beyond a + b: the triangle cannot close
-  EXPECT_NE(Linkage::Check(p).find("linkage.boom"), std::string::npos);
+  p.stick.l0_m = 0.40;  // L beyond a + b: the triangle cannot close
+  EXPECT_NE(Linkage::Check(p).find("linkage.stick"), std::string::npos);
 
   p = LinkageParams{};
   p.stick.stroke_max_m = 0.31;  // theta would pass 170 deg (near-singular)
   EXPECT_NE(Linkage::Check(p).find("linkage.stick"), std::string::npos) << Linkage::Check(p);
 
   p = LinkageParams{};
-  p.bucket.rocker_branch = 0;
-  EXPECT_NE(Linkage::Check(p).find("rocker_branch"), std::string::npos);
+  p.normalized.hi_m[1] = 0.05;
+  EXPECT_NE(Linkage::Check(p).find("linkage.normalized"), std::string::npos);
   EXPECT_TRUE(Linkage::Check(LinkageParams{}).empty()) << Linkage::Check(LinkageParams{});
 }
 

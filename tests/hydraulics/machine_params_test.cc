@@ -36,7 +36,7 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 TEST(MachineParamsTest, TrainingYamlIsTheCodeDefaults) {
   const MachineParams loaded = LoadMachineParams(Training());
   EXPECT_EQ(MachineParamsToYaml(loaded), MachineParamsToYaml(MachineParams{}));
-  EXPECT_DOUBLE_EQ(loaded.hydraulics[core::kStick].positive.speed_limit, 0.0444);
+  EXPECT_DOUBLE_EQ(loaded.hydraulics[core::kStick].positive.speed_limit, 0.0357);
   EXPECT_DOUBLE_EQ(loaded.controller.ff_full_scale_neg[core::kBucket], 36.5);
 }
 
@@ -52,12 +52,19 @@ TEST(MachineParamsTest, RealYamlDiffersModestly) {
       const DirectionParams& b = r.hydraulics.axis[i].dir(pos);
       const double dz = std::abs(b.dead_zone / a.dead_zone - 1.0);
       const double lag = std::abs(b.lag_s / a.lag_s - 1.0);
-      const double v = std::abs(b.speed_limit / a.speed_limit - 1.0);
       EXPECT_GE(dz, 0.09) << core::kAxisNames[i];
       EXPECT_LE(dz, 0.21) << core::kAxisNames[i];
       EXPECT_GE(lag, 0.09) << core::kAxisNames[i];
       EXPECT_LE(lag, 0.21) << core::kAxisNames[i];
-      EXPECT_LE(v, 0.06) << core::kAxisNames[i];
+    }
+  // Speed limits: real.yaml's are the real sweeps' (manual mode), training.yaml's the paper's
+  // velocity-loop limits; in both, every cylinder shortens faster than it lengthens.
+  for (std::size_t i = 0; i < core::kNumCylinders; ++i)
+    for (const MachineParams* m : {&t, &r}) {
+      const bool shorten_pos = kCommandToRate[i] < 0;
+      EXPECT_GT(m->hydraulics.axis[i].dir(shorten_pos).speed_limit,
+                m->hydraulics.axis[i].dir(!shorten_pos).speed_limit)
+          << core::kAxisNames[i] << ": shortening is the faster direction";
     }
 }
 
@@ -74,7 +81,7 @@ TEST(MachineParamsTest, TypoedKeyNamesFileAndKey) {
 TEST(MachineParamsTest, OutOfRangeValueNamesKeyAndRange) {
   const std::string text = core::ReadFile(Training());
   const std::string bad =
-      Replace(text, "dead_zone: 0.14, speed_limit: 0.0444", "dead_zone: 1.4, speed_limit: 0.0444");
+      Replace(text, "dead_zone: 0.14, speed_limit: 0.0357", "dead_zone: 1.4, speed_limit: 0.0357");
   const std::string msg = ErrorOf([&] { LoadMachineParamsFromString(bad, "range.yaml"); });
   EXPECT_NE(msg.find("range.yaml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("hydraulics.stick.positive.dead_zone"), std::string::npos) << msg;
@@ -92,10 +99,10 @@ TEST(MachineParamsTest, CrossFieldErrorsNameTheKey) {
   std::string bad = Replace(text, "end_stop_max: 0.220", "end_stop_max: 0.230");
   std::string msg = ErrorOf([&] { LoadMachineParamsFromString(bad, "stop.yaml"); });
   EXPECT_NE(msg.find("stop.yaml: key 'hydraulics.stick.end_stop_max'"), std::string::npos) << msg;
-  // A bucket four-bar that cannot close.
-  bad = Replace(text, "crank_length_m: 0.042", "crank_length_m: 0.2");
-  msg = ErrorOf([&] { LoadMachineParamsFromString(bad, "fourbar.yaml"); });
-  EXPECT_NE(msg.find("fourbar.yaml: key 'linkage.bucket'"), std::string::npos) << msg;
+  // A bucket map that does not depend on the cylinder.
+  bad = Replace(text, "coeffs: [4.8013715, -17.304576, 0.0]", "coeffs: [4.8013715, 0.0, 0.0]");
+  msg = ErrorOf([&] { LoadMachineParamsFromString(bad, "bucketmap.yaml"); });
+  EXPECT_NE(msg.find("bucketmap.yaml: key 'linkage.bucket"), std::string::npos) << msg;
   // Wrong type.
   bad = Replace(text, "command_timeout_s: 0.3", "command_timeout_s: soon");
   msg = ErrorOf([&] { LoadMachineParamsFromString(bad, "type.yaml"); });

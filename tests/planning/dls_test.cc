@@ -159,9 +159,9 @@ Trial RunHydraulic(const DlsTest& t, const DlsController& dls, core::AxisArray p
 // Five matched starts across the workspace.
 std::vector<core::JointArray> Starts() {
   return {{0.45, 1.55, 3.2, 0.0},
-          {0.60, 1.40, 3.0, DegToRad(30)},
+          {0.60, 1.55, 3.0, DegToRad(30)},
           {0.35, 1.80, 3.4, DegToRad(-30)},
-          {0.70, 1.30, 2.8, DegToRad(60)},
+          {0.70, 1.60, 2.8, DegToRad(60)},
           {0.50, 1.65, 3.6, DegToRad(-60)}};
 }
 
@@ -171,11 +171,12 @@ TEST_F(DlsTest, JointRatesAndCommandsRoundTripWithTheBucketFlip) {
   const core::AxisArray cmd = JointRatesToCommand(linkage, q, qd);
   const core::AxisArray back = CommandToJointRates(linkage, q, cmd);
   for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(back[i], qd[i], 1e-12);
-  // Opening the bucket (joint angle up) lengthens its cylinder: a NEGATIVE bucket command.
-  EXPECT_LT(JointRatesToCommand(linkage, q, {0, 0, 0.1, 0})[core::kBucket], 0.0);
-  // Raising the boom shortens its cylinder: a negative boom command; stick out: positive.
-  EXPECT_LT(JointRatesToCommand(linkage, q, {0.1, 0, 0, 0})[core::kBoom], 0.0);
-  EXPECT_GT(JointRatesToCommand(linkage, q, {0, 0.1, 0, 0})[core::kStick], 0.0);
+  // Opening the bucket (joint angle up) shortens its cylinder: a POSITIVE bucket command.
+  EXPECT_GT(JointRatesToCommand(linkage, q, {0, 0, 0.1, 0})[core::kBucket], 0.0);
+  // Raising the boom (angle up) lengthens its cylinder: a positive boom command; a larger
+  // stick angle shortens the stick cylinder: negative.
+  EXPECT_GT(JointRatesToCommand(linkage, q, {0.1, 0, 0, 0})[core::kBoom], 0.0);
+  EXPECT_LT(JointRatesToCommand(linkage, q, {0, 0.1, 0, 0})[core::kStick], 0.0);
   EXPECT_DOUBLE_EQ(JointRatesToCommand(linkage, q, {0, 0, 0, 0.1})[core::kSwing], 0.1);
   // Commands reproduce the encoder rate through a finite difference of the linkage.
   const double h = 1e-6;

@@ -161,12 +161,13 @@ TEST_F(IkTest, PlanFromCatalogTargetsAndJson) {
 
 TEST_F(IkTest, TransportToTheUnloadingLocation) {
   const PlannerConfig pc;
-  const core::JointArray q0{0.7, 1.4, 4.0, DegToRad(10)};
+  const core::JointArray q0{0.7, 1.6, 3.2, DegToRad(10)};
   const Plan p = PlanTransport(kin.Tip(q0), ik, pc, q0);
   ASSERT_TRUE(p.ok) << p.goal.reason;
-  const Eigen::Vector3d unload(-0.2, -1.4, 0.1);
-  // Executed within the unloading radius even if clipped to reach.
-  EXPECT_LE((p.goal.executed_target - unload).norm(), pc.waypoints.unload_radius_m);
+  // The unloading target of the paper's catalogs (MACHINE-FACTS) lies within reach: it is
+  // executed as given, not clipped.
+  const Eigen::Vector3d unload(-0.2, -0.9, 0.1);
+  EXPECT_LT((p.goal.executed_target - unload).norm(), 1e-6);
   EXPECT_EQ(p.waypoints.mode, TaskMode::kTransport);
   EXPECT_GE(p.waypoints.points[1].z(), p.goal.executed_target.z() - 1e-9);
 }

@@ -142,13 +142,13 @@ TEST_F(SimMachineTest, NanCommandDropsToSafeZero) {
 }
 
 TEST_F(SimMachineTest, PayloadSlowsTheBoomRaise) {
-  // Raising the boom (negative boom command shortens the cylinder) against a payload.
-  m_.Reset({0.15, 0.14, 0.09}, 0.0);
-  const double empty = HoldManual(core::kBoom, -1.0, 1.2);
-  m_.Reset({0.15, 0.14, 0.09}, 0.0);
+  // Raising the boom (positive boom command lengthens the cylinder) against a payload.
+  m_.Reset({0.12, 0.14, 0.09}, 0.0);
+  const double empty = HoldManual(core::kBoom, 1.0, 1.2);
+  m_.Reset({0.12, 0.14, 0.09}, 0.0);
   m_.set_payload_kg(30.0);
-  const double loaded = HoldManual(core::kBoom, -1.0, 1.2);
-  EXPECT_LT(loaded, 0.0);
+  const double loaded = HoldManual(core::kBoom, 1.0, 1.2);
+  EXPECT_GT(loaded, 0.0);
   EXPECT_LT(std::abs(loaded), 0.99 * std::abs(empty));
 }
 

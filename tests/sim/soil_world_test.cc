@@ -69,10 +69,10 @@ TEST_F(SoilSimTest, BucketFrameAgreesWithUrdfKinematicsAndTheSoilProfile) {
       EXPECT_NEAR(tip, sim.machine().truth().tip[i], 1e-9);
     }
   }
-  // Cavity on +z: curled (Fixed Dig's lift pose) the bucket holds nearly its heaped capacity,
-  // opened (Fixed Dump's pose) nothing.
+  // Cavity on +z: curled (bucket at its stroke end, pitch ~163 deg) the bucket holds nearly its
+  // heaped capacity, opened (Fixed Dump's pose) nothing.
   const double heaped = sim.soil().capacity().MaxVolume();
-  sim.machine().Reset(Strokes(-0.30, -0.20, -0.89), 0.0);
+  sim.machine().Reset(Strokes(0.50, -0.20, -0.89), 0.0);
   EXPECT_GT(sim.soil().capacity().Volume(soil::SoilModel::Pitch(sim.BucketPoseNow())),
             0.9 * heaped);
   sim.machine().Reset(Strokes(-0.30, -0.20, 0.95), 0.0);
@@ -160,29 +160,30 @@ TEST_F(SoilSimTest, HeightfieldMirrorsTheSoilGridForCollisionAndRays) {
 }
 
 TEST_F(SoilSimTest, CuttingLoadsTheBucketAndSlowsItsCylinder) {
-  // Curl from Fixed Dig's entry pose (teeth ~5 cm in the pile) with and without soil.
+  // Curl from Fixed Dig's entry pose with the boom lowered to n = 0.55 (teeth ~8 cm in the
+  // pile; Fixed Dig's own entry leaves them ~10 cm above this 0.30-m pile) with and without soil.
   soil::SoilParams no_soil = soil::DefaultSoilParams();
   no_soil.reset.level_height = 0.0;
   no_soil.reset.roughness_rms = 0.0;
   SoilSim empty(SimWorld::Default(), machine_, no_soil);
   empty.ResetLevel(1);
-  empty.machine().Reset(Strokes(0.26, 0.07, 0.90), 0.2);
-  const double free_stroke = HoldManual(&empty, {0, 0, 0.5, 0}, 2.5);
+  empty.machine().Reset(Strokes(0.55, 0.07, 0.90), 0.2);
+  const double free_stroke = HoldManual(&empty, {0, 0, -0.5, 0}, 2.5);
   EXPECT_EQ(max_load_, 0.0);
   EXPECT_EQ(empty.soil().FillMass(), 0.0);
 
   max_load_ = max_wrench_ = 0;
   SoilSim sim(SimWorld::Default(), machine_, soil::DefaultSoilParams());
   sim.ResetLevel(1);
-  sim.machine().Reset(Strokes(0.26, 0.07, 0.90), 0.2);
+  sim.machine().Reset(Strokes(0.55, 0.07, 0.90), 0.2);
   const std::int64_t total0 = sim.soil().Balance().total();
-  const double dug_stroke = HoldManual(&sim, {0, 0, 0.5, 0}, 2.5);
+  const double dug_stroke = HoldManual(&sim, {0, 0, -0.5, 0}, 2.5);
   EXPECT_GT(sim.soil().FillMass(), 1.0);  // measured 6.5 kg
   EXPECT_GT(max_wrench_, 10.0);           // measured 89 N
   EXPECT_GT(max_load_, 0.02);             // measured 0.073 of the bucket's stall load
-  // A positive bucket action shortens the cylinder; the soil makes it shorten less (measured
-  // 0.983 of the free stroke: dry loose sand, peak load 7 % of stall).
-  ASSERT_LT(free_stroke, 0.0);
+  // A negative bucket action lengthens the cylinder (curls the bucket); the soil makes it
+  // lengthen less (dry loose sand).
+  ASSERT_GT(free_stroke, 0.0);
   EXPECT_LT(std::abs(dug_stroke), 0.99 * std::abs(free_stroke));
   EXPECT_EQ(sim.soil().Balance().total(), total0);
   EXPECT_GE(sim.timing().steps, 250);
@@ -192,7 +193,7 @@ TEST_F(SoilSimTest, CuttingLoadsTheBucketAndSlowsItsCylinder) {
 TEST_F(SoilSimTest, MassIsConservedThroughRandomDigging) {
   SoilSim sim(SimWorld::Default(), machine_, soil::DefaultSoilParams());
   sim.ResetLevel(2);
-  sim.machine().Reset(Strokes(0.26, 0.07, 0.90), 0.1);
+  sim.machine().Reset(Strokes(0.47, 0.07, 0.90), 0.1);
   const std::int64_t total0 = sim.soil().Balance().total();
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -217,7 +218,7 @@ TEST_F(SoilSimTest, TheSceneTruckFollowsTheSoilParameters) {
   const int b = mj_name2id(def.model(), mjOBJ_BODY, "scale");
   ASSERT_GE(b, 0);
   EXPECT_NEAR(def.data()->xpos[3 * b + 0], -0.2, 1e-12);
-  EXPECT_NEAR(def.data()->xpos[3 * b + 1], -0.85, 1e-12);
+  EXPECT_NEAR(def.data()->xpos[3 * b + 1], -0.9, 1e-12);
   soil::SoilParams near = soil::DefaultSoilParams();
   near.truck.center_x = 0.1;
   near.truck.center_y = -1.2;
@@ -225,7 +226,7 @@ TEST_F(SoilSimTest, TheSceneTruckFollowsTheSoilParameters) {
   EXPECT_NEAR(moved.data()->xpos[3 * b + 0], near.truck.center_x, 1e-12);
   EXPECT_NEAR(moved.data()->xpos[3 * b + 1], near.truck.center_y, 1e-12);
   // The shared world is untouched.
-  EXPECT_NEAR(SimWorld::Default()->model()->body_pos[3 * b + 1], -0.85, 1e-12);
+  EXPECT_NEAR(SimWorld::Default()->model()->body_pos[3 * b + 1], -0.9, 1e-12);
 }
 
 TEST_F(SoilSimTest, MismatchedGridOrPayloadIsRefused) {

@@ -36,8 +36,10 @@ struct ControllerParams {
   // Manual mode: |action| at or below this gives a closed valve (software dead zone).
   core::AxisArray manual_dead_zone{0.15, 0.15, 0.15, 0.15};
   // Static feedforward: u = v_ref / ff_full_scale, per direction of v_ref (command direction),
-  // in mm/s (swing deg/s) per full valve; i.e. gains 1/30, 1/60, 1/61, 1/50 (+) and
-  // 1/30, 1/42.5, 1/36.5, 1/50 (-).
+  // in mm/s (swing deg/s) per full valve; the command direction is the sign of the firmware's
+  // loop target (boom/stick: the negated wire reference, positive lengthening; bucket: positive
+  // shortening): stick 1/60 lengthening, 1/42.5 shortening; bucket 1/61 shortening, 1/36.5
+  // lengthening; boom 1/30, swing 1/50 both ways (the firmware's own loop test).
   core::AxisArray ff_full_scale_pos{30.0, 60.0, 61.0, 50.0};
   core::AxisArray ff_full_scale_neg{30.0, 42.5, 36.5, 50.0};
   // Proportional gain on (v_ref - v_meas) [1/(mm/s)], swing [1/(deg/s)].

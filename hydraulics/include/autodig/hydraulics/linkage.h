@@ -1,22 +1,19 @@
-// Linkage geometry: cylinder encoder position <-> URDF joint angle, both ways, closed form.
+// Linkage: cylinder encoder position <-> URDF joint angle, both ways, closed form, as the real
+// machine's runtime relates them (MACHINE-FACTS.md, "From sensors to joint angles").
 //
-// Boom and stick are triangles (cylinder between two pins at distances a and b from the joint
-// axis, law of cosines); the bucket is the standard excavator four-bar (cylinder from the stick
-// to a rocker pivoted on the stick, a coupler from the rocker tip to a pin on the bucket).
-// Joint angles are those of boom_joint, arm_joint and bucket_joint (URDF axis (0,-1,0): a
-// positive angle raises the link's x axis). Swing has no linkage: its "cylinder position" is the
-// yaw itself, so every function below is also defined for core::kSwing (identity map).
-//
-// This machine's conventions (MACHINE-FACTS.md and the issue):
-//  - boom:   lengthening the cylinder LOWERS the boom (joint ~+1.13 rad at 80 mm to ~-0.17 at
-//            190 mm);
-//  - stick:  L = 250 mm + encoder, sides 420 / 120 mm, joint = theta + 0.55 rad (lengthening
-//            moves the stick out, ~0.90 rad at 60 mm to ~2.42 rad at 220 mm); the STM32 reports
-//            180 deg - theta;
-//  - bucket: lengthening the cylinder OPENS the bucket (joint ~1.70 rad at 60 mm, curled, to
-//            ~4.30 rad at 160 mm, open).
+// The runtime uses each reported sensor angle, in radians, directly as the URDF joint value:
+//  - boom:   the potentiometer angle; no pin positions are published, so the map is a polynomial
+//            in the encoder length fitted to the logged sweep (`autodig calibrate`): the angle
+//            GROWS as the cylinder lengthens (about 0.62 deg/mm; a larger boom angle raises it);
+//  - stick:  law of cosines, L = 250 mm + encoder, sides 420 / 120 mm, theta opposite L, and the
+//            joint is 180 deg - theta (falls from ~160 deg at 60 mm to ~73 deg at 220 mm);
+//  - bucket: the potentiometer angle, a fitted polynomial like the boom's: the angle FALLS as the
+//            cylinder lengthens (about -1.02 deg/mm; short = open, long = curled).
+// Swing has no linkage: its "cylinder position" is the yaw itself, so every function below is
+// also defined for core::kSwing (identity map).
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "autodig/core/axes.h"
@@ -32,10 +29,10 @@ struct TriangleLinkageParams {
   // Pin-to-pin cylinder length at encoder reading 0 [m]: L = l0 + encoder.
   double l0_m = 0.25;
   // URDF joint angle = offset_rad + joint_sign * theta [rad].
-  double offset_rad = 0.55;
-  // +1: lengthening raises the joint angle; -1: lowers it.
-  int joint_sign = 1;
-  // Encoder range of the stroke [m].
+  double offset_rad = core::kPi;
+  // +1: the joint angle grows with theta (and the cylinder length); -1: it falls.
+  int joint_sign = -1;
+  // Encoder range of the stroke [m] (the firmware's stroke limits).
   double stroke_min_m = 0.060;
   double stroke_max_m = 0.220;
 
@@ -51,56 +48,45 @@ struct TriangleLinkageParams {
   }
 };
 
-// Bucket four-bar, in the arm_link frame's x-z plane (x from the stick pivot toward the bucket
-// pivot, z = arm_link z; in-plane angles counter-clockwise from x toward z, which is the
-// positive sense of the URDF joints). Points: C cylinder base on the stick, G rocker pivot on
-// the stick, B bucket pivot, R rocker tip (cylinder rod and coupler pin), K coupler pin on the
-// bucket. |R-G| = rocker, |R-K| = coupler, |K-B| = crank, |R-C| = L = l0 + encoder, and the
-// direction of K-B is at (bucket joint angle + crank_angle_offset).
-struct FourBarLinkageParams {
-  double bucket_pivot_x_m = 0.35;
-  double bucket_pivot_z_m = 0.0;
-  double cylinder_base_x_m = 0.035;
-  double cylinder_base_z_m = -0.020;
-  double rocker_pivot_x_m = 0.326;
-  double rocker_pivot_z_m = 0.036;
-  double rocker_length_m = 0.084;
-  double coupler_length_m = 0.048;
-  double crank_length_m = 0.042;
-  // Angle of K-B in the plane minus the bucket joint angle [rad].
-  double crank_angle_offset_rad = -4.0758;
-  double l0_m = 0.1769;
+// A sensor map fitted to logged sweeps: joint [rad] = c0 + c1 e + c2 e^2, e = encoder [m]. Must be
+// strictly monotonic over the stroke (and a margin beyond it, see Linkage::Check).
+struct PolyLinkageParams {
+  // c0 [rad], c1 [rad/m], c2 [rad/m^2].
+  std::array<double, 3> coeffs{0.0, 10.0, 0.0};
   double stroke_min_m = 0.060;
   double stroke_max_m = 0.160;
-  // Which of the two circle intersections is the machine's assembly (+1/-1): the sign of
-  // cross(G-C, R-C) for the rocker tip and of cross(B-R, K-R) for the bucket pin.
-  int rocker_branch = -1;
-  int crank_branch = -1;
 
   template <class A>
   void Serialize(A* a) {
-    a->Visit("bucket_pivot_x_m", &bucket_pivot_x_m, -2.0, 2.0);
-    a->Visit("bucket_pivot_z_m", &bucket_pivot_z_m, -2.0, 2.0);
-    a->Visit("cylinder_base_x_m", &cylinder_base_x_m, -2.0, 2.0);
-    a->Visit("cylinder_base_z_m", &cylinder_base_z_m, -2.0, 2.0);
-    a->Visit("rocker_pivot_x_m", &rocker_pivot_x_m, -2.0, 2.0);
-    a->Visit("rocker_pivot_z_m", &rocker_pivot_z_m, -2.0, 2.0);
-    a->Visit("rocker_length_m", &rocker_length_m, 0.005, 1.0);
-    a->Visit("coupler_length_m", &coupler_length_m, 0.005, 1.0);
-    a->Visit("crank_length_m", &crank_length_m, 0.005, 1.0);
-    a->Visit("crank_angle_offset_rad", &crank_angle_offset_rad, -4.0 * core::kPi, 4.0 * core::kPi);
-    a->Visit("l0_m", &l0_m, 0.0, 2.0);
+    a->Visit("coeffs", &coeffs, -1e5, 1e5);
     a->Visit("stroke_min_m", &stroke_min_m, 0.0, 1.0);
     a->Visit("stroke_max_m", &stroke_max_m, 0.0, 1.0);
-    a->Visit("rocker_branch", &rocker_branch, -1, 1);
-    a->Visit("crank_branch", &crank_branch, -1, 1);
+  }
+};
+
+// The runtime's normalized cylinder units: n = 1 - 2 (L - lo) / (hi - lo), clamped to [-1, 1], so
+// n = +1 at the SHORT end (MACHINE-FACTS: boom 70-190, stick 60-210, bucket 60-170 mm). Fixed
+// Dig's and Fixed Dump's set-points are in these units.
+struct NormalizedUnitsParams {
+  // [boom, stick, bucket] encoder lengths at n = +1 (lo) and n = -1 (hi) [m].
+  std::array<double, 3> lo_m{0.070, 0.060, 0.060};
+  std::array<double, 3> hi_m{0.190, 0.210, 0.170};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("lo_m", &lo_m, 0.0, 1.0);
+    a->Visit("hi_m", &hi_m, 0.0, 1.0);
   }
 };
 
 struct LinkageParams {
-  TriangleLinkageParams boom{0.30, 0.10, 0.18978553, 2.23, -1, 0.080, 0.190};
-  TriangleLinkageParams stick{0.42, 0.12, 0.25, 0.55, 1, 0.060, 0.220};
-  FourBarLinkageParams bucket;
+  // Defaults: `autodig calibrate --sweeps assets/data/real-machine` (the real sweeps).
+  // Boom: angle [deg] = 0.62118 L [mm] - 41.040, 80-190 mm.
+  PolyLinkageParams boom{{-0.7162793, 10.841684, 0.0}, 0.080, 0.190};
+  TriangleLinkageParams stick{0.42, 0.12, 0.25, core::kPi, -1, 0.060, 0.220};
+  // Bucket: angle [deg] = 275.098 - 0.99148 L [mm], 60-160 mm.
+  PolyLinkageParams bucket{{4.8013715, -17.304576, 0.0}, 0.060, 0.160};
+  NormalizedUnitsParams normalized;
   // Swing range, symmetric about straight ahead [rad] (MACHINE-FACTS: +-110 deg).
   double swing_limit_rad = core::DegToRad(110.0);
 
@@ -109,6 +95,7 @@ struct LinkageParams {
     a->Visit("boom", &boom);
     a->Visit("stick", &stick);
     a->Visit("bucket", &bucket);
+    a->Visit("normalized", &normalized);
     a->Visit("swing_limit_rad", &swing_limit_rad, 0.0, core::kPi);
   }
 };
@@ -118,8 +105,9 @@ struct LinkageParams {
 // nearest closing configuration); the results are only guaranteed monotonic inside the stroke.
 class Linkage {
  public:
-  // Throws std::invalid_argument (message names the `linkage.<axis>` key) if the geometry does
-  // not close, is not monotonic, or passes near a singular (toggle) position within a stroke.
+  // Throws std::invalid_argument (message names the `linkage.<axis>` key) if a map is not
+  // strictly monotonic over its stroke, the triangle does not close or passes near a singular
+  // position within its stroke, or the normalized ranges are empty.
   explicit Linkage(const LinkageParams& params);
 
   // Empty if the params describe a valid linkage, otherwise why not (names the key).
@@ -144,25 +132,22 @@ class Linkage {
   // The stick angle the STM32 reports (telemetry arm_angle_deg, here in rad): 180 deg - theta.
   double StickReportedAngle(double stick_cyl_pos_m) const;
 
-  // Stroke mapped linearly to [-1, 1] (stroke min -> -1); used by Fixed Dig and observations.
+  // The runtime's normalized units (NormalizedUnitsParams): +1 at the short end, clamped to
+  // [-1, 1]; a positive normalized velocity shortens the cylinder. Swing: yaw / swing limit.
   double Normalize(core::Axis axis, double cyl_pos_m) const;
+  // Inverse of Normalize inside [-1, 1] (not clamped).
   double Denormalize(core::Axis axis, double normalized) const;
+  // d(normalized) / d(encoder) [1/m] (negative for the cylinders; swing 1 / limit).
+  double NormalizedPerMetre(core::Axis axis) const;
 
   const LinkageParams& params() const { return p_; }
 
  private:
   double TriangleTheta(const TriangleLinkageParams& t, double cyl_pos_m) const;
-  double BucketJoint(double cyl_pos_m) const;
-  double BucketCylinder(double joint_rad) const;
-  double BucketDlDq(double joint_rad) const;
 
   LinkageParams p_;
   core::AxisArray joint_min_{};
   core::AxisArray joint_max_{};
-  // Reference angle the bucket joint is unwrapped around (middle of its range) [rad].
-  double bucket_ref_rad_ = 0.0;
-  // Branch of the inverse (joint -> cylinder) rocker-tip solution: sign of cross(G-K, R-K).
-  int bucket_inverse_branch_ = 1;
 };
 
 }  // namespace autodig::hydraulics

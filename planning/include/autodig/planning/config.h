@@ -57,7 +57,7 @@ struct WaypointConfig {
   double intermediate_tolerance_m = 0.40;
   double endpoint_tolerance_m = 0.25;
   // Unloading location in the machine root frame [m] and its radius [m].
-  std::array<double, 3> unload_xyz_m{-0.2, -1.4, 0.1};
+  std::array<double, 3> unload_xyz_m{-0.2, -0.9, 0.1};
   double unload_radius_m = 0.25;
 
   template <class A>

@@ -142,11 +142,11 @@ struct RelaxParams {
 
 // Truck bed (axis-aligned rectangle, machine frame) standing on a platform scale. Soil spilled
 // or dumped over the bed's inner rectangle is credited to the truck. Defaults match the scene
-// (assets/scene.xml): inner 0.6 x 0.5 m centred at (-0.2, -0.85), floor Z -0.42, rim Z -0.22.
-// Why not under the paper's unloading location (-0.2, -1.4): see assets/soil/default.yaml.
+// (assets/scene.xml): inner 0.6 x 0.5 m centred under the unloading target (-0.2, -0.9), floor
+// Z -0.42, rim Z -0.22.
 struct TruckParams {
   double center_x = -0.2;  // m
-  double center_y = -0.85;  // m
+  double center_y = -0.9;  // m
   double length_x = 0.6;   // m, inner
   double width_y = 0.5;    // m, inner
   double floor_z = -0.42;  // m, bed floor top
