@@ -56,18 +56,21 @@ hydraulics:
     negative: {dead_zone: 0.150, speed_limit: 0.0301, lag_s: 0.140, stall_load: 6100}
     end_stop_min: 0.080
     end_stop_max: 0.190
+    overtravel: 0.008        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   stick:
     positive: {dead_zone: 0.120, speed_limit: 0.0461, lag_s: 0.092, stall_load: 6500}
     negative: {dead_zone: 0.205, speed_limit: 0.0531, lag_s: 0.105, stall_load: 4100}
     end_stop_min: 0.060
     end_stop_max: 0.220
+    overtravel: 0.014        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   bucket:
     positive: {dead_zone: 0.170, speed_limit: 0.0481, lag_s: 0.060, stall_load: 2800}
     negative: {dead_zone: 0.140, speed_limit: 0.0370, lag_s: 0.070, stall_load: 4300}
     end_stop_min: 0.060
     end_stop_max: 0.160
+    overtravel: 0.010        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   # Electric swing: u = +-1 (the STM32's 20 % drive limit) gives the rate limit.
   swing:

@@ -57,18 +57,21 @@ hydraulics:
     negative: {dead_zone: 0.13, speed_limit: 0.0351, lag_s: 0.12, stall_load: 6500}
     end_stop_min: 0.080
     end_stop_max: 0.190
+    overtravel: 0.008        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   stick:
     positive: {dead_zone: 0.14, speed_limit: 0.0357, lag_s: 0.08, stall_load: 6000}
     negative: {dead_zone: 0.18, speed_limit: 0.0444, lag_s: 0.09, stall_load: 4400}
     end_stop_min: 0.060
     end_stop_max: 0.220
+    overtravel: 0.014        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   bucket:
     positive: {dead_zone: 0.15, speed_limit: 0.0419, lag_s: 0.07, stall_load: 3000}
     negative: {dead_zone: 0.12, speed_limit: 0.0342, lag_s: 0.06, stall_load: 4000}
     end_stop_min: 0.060
     end_stop_max: 0.160
+    overtravel: 0.010        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
   # Electric swing: u = +-1 (the STM32's 20 % drive limit) gives the rate limit.
   swing:

@@ -52,10 +52,11 @@ void ActuatorStep(const HydraulicParams& p, ActuatorState* s, const core::AxisAr
     const double tau = ax.dir(dir_cmd > 0.0).lag_s;
     const double alpha = tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0;
     v += (target - v) * alpha;
-    // The stops are rigid: no outward velocity survives at a stop.
+    // The mechanical stops (overtravel beyond the limits) are rigid: no outward velocity
+    // survives there.
     if (std::isfinite(x)) {
-      if (x >= ax.end_stop_max && v > 0.0) v = 0.0;
-      if (x <= ax.end_stop_min && v < 0.0) v = 0.0;
+      if (x >= ax.end_stop_max + ax.overtravel && v > 0.0) v = 0.0;
+      if (x <= ax.end_stop_min - ax.overtravel && v < 0.0) v = 0.0;
     }
     s->velocity[i] = v;
   }
@@ -65,7 +66,8 @@ void IntegratePosition(const HydraulicParams& p, const ActuatorState& s, core::A
                        double dt) {
   for (std::size_t i = 0; i < core::kNumAxes; ++i) {
     const double x = (*position)[i] + s.velocity[i] * dt;
-    (*position)[i] = std::clamp(x, p.axis[i].end_stop_min, p.axis[i].end_stop_max);
+    (*position)[i] = std::clamp(x, p.axis[i].end_stop_min - p.axis[i].overtravel,
+                                p.axis[i].end_stop_max + p.axis[i].overtravel);
   }
 }
 

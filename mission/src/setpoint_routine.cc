@@ -81,6 +81,10 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
     }
     if (holding_) {
       if (s.stamp_s - hold_t0_ + kClockEps < st.hold_s) return cmd;  // zero hold
+      if (reports_.back().timed_out) {
+        failed_ = true;  // terminal: stop at this stage after its zero hold
+        return cmd;
+      }
       ++stage_;
       started_ = false;
       continue;  // the next stage commands in this same period
@@ -102,9 +106,8 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
     }
     const bool timed_out = !all_complete && s.stamp_s - stage_t0_ + kClockEps >= st.timeout_s;
     if (timed_out) {
-      // Terminal: the cycle stops here.
+      // Terminal: zero, the stage's zero hold, then the routine stops here (failed()).
       FinishMotion(s, true);
-      failed_ = true;
       return core::Command::Zero(core::CommandMode::kVelocity);
     }
     if (all_complete) {

@@ -350,8 +350,8 @@ TEST(CliPlanTest, TransportAndHumanOutput) {
   const auto start = Xyz(w[0]["xyz"]), mid = Xyz(w[1]["xyz"]), goal = Xyz(w[2]["xyz"]);
   EXPECT_NEAR(start[0], 1.0, 1e-6);
   EXPECT_NEAR(start[2], -0.3, 1e-6);
-  // The unloading location (-0.2, -1.4, 0.1), or within its 0.25 m radius when clipped.
-  EXPECT_LE(std::hypot(goal[0] + 0.2, goal[1] + 1.4, goal[2] - 0.1), 0.25 + 1e-9);
+  // The unloading location (-0.2, -0.9, 0.1), within reach: not clipped.
+  EXPECT_LE(std::hypot(goal[0] + 0.2, goal[1] + 0.9, goal[2] - 0.1), 1e-6);
   EXPECT_GE(mid[2], goal[2] - 1e-9);  // transport raises the midpoint to the goal's height
 
   r = RunCli("plan --target 1.1 0.25 -0.7", dir);
@@ -413,10 +413,13 @@ namespace autodig::apps::testing {
 namespace {
 
 // `soil demo` end to end: both digs weighed on the scale, mass exact, the trace shows the
-// bucket filling in the dig and emptying in the dump, and the height PNGs are written.
+// bucket filling in the dig and emptying in the dump, and the height PNGs are written. On a
+// 0.38-m pile, where Fixed Dig's entry reaches the soil (on the nominal 0.30-m pile it passes
+// ~10 cm above it on the real machine's maps; see tests/mission/dig_cycle_sim_test.cc):
+// measured 4.45 kg (reference) and 3.20 kg (Fixed Dig).
 TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
   TempDir dir;
-  const RunResult r = RunCli("soil demo --json " + (dir / "demo.json") + " --trace " +
+  const RunResult r = RunCli("soil demo --level-height 0.38 --json " + (dir / "demo.json") + " --trace " +
                                  (dir / "trace.csv") + " --png " + (dir / "png"),
                              dir);
   ASSERT_EQ(r.rc, 0) << r.all();
@@ -440,7 +443,7 @@ TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
   for (const char* m : {"reference_dig", "fixed_dig"})
     EXPECT_GT(j[m]["max_tooth_depth_m"].num, 0.03) << m;
   ASSERT_EQ(j["fixed_dig"]["entry_tip_above_surface_m"].type, JsonValue::kNumber);
-  EXPECT_LT(std::abs(j["fixed_dig"]["entry_tip_above_surface_m"].num), 0.2);
+  EXPECT_NEAR(j["fixed_dig"]["entry_tip_above_surface_m"].num, 0.024, 0.01);
   EXPECT_EQ(j["reference_dig"]["entry_tip_above_surface_m"].type, JsonValue::kNull);
 
   const Csv t = ParseCsv(Slurp(dir / "trace.csv"));
@@ -465,9 +468,11 @@ TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
     EXPECT_GT(fs::file_size(dir / (std::string("png/soil_") + m + ".png")), 1000u) << m;
 }
 
+// On a 0.38-m pile: measured 4.30-4.75 kg (reference) and 2.35-3.55 kg (Fixed Dig) per scoop.
 TEST(CliSoilTest, BlockWeighsFiveScoopsPerMethodOnOnePile) {
   TempDir dir;
-  const RunResult r = RunCli("soil demo --block --json " + (dir / "block.json"), dir);
+  const RunResult r =
+      RunCli("soil demo --block --level-height 0.38 --json " + (dir / "block.json"), dir);
   ASSERT_EQ(r.rc, 0) << r.all();
   EXPECT_NE(r.out.find("five-scoop block"), std::string::npos) << r.out;
   const JsonValue j = ParseJson(Slurp(dir / "block.json"));
@@ -552,8 +557,10 @@ TEST(CliPayloadTest, OnePairWeighsTwoBlocksOfFiveCycles) {
   EXPECT_EQ(j["cycles_a"].num, 5.0);
   EXPECT_EQ(j["cycles_b"].num, 5.0);
   EXPECT_EQ(j["incomplete_cycles"].num, 0.0);
-  EXPECT_GT(j["mean_cycle_a_kg"].num, 3.0);
-  EXPECT_GT(j["mean_cycle_b_kg"].num, 0.5);
+  // On the nominal 0.30-m pile Fixed Dig's teeth pass above the surface on the real machine's
+  // maps (measured 4.71 vs 0.00 kg per cycle; tests/mission/dig_cycle_sim_test.cc).
+  EXPECT_GT(j["mean_cycle_a_kg"].num, 4.0);
+  EXPECT_EQ(j["mean_cycle_b_kg"].num, 0.0);
   EXPECT_NEAR(j["differences_kg"][0].num, j["total_a_kg"].num - j["total_b_kg"].num, 1e-9);
   ASSERT_EQ(j["index_mean_a_kg"].arr.size(), 5u);
 }

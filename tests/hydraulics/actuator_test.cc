@@ -149,17 +149,34 @@ TEST(ActuatorTest, EndStopsBlockOnlyOutwardMotion) {
   for (int k = 0; k < 100; ++k) ActuatorStep(p, &s, {0, -1, -1, 0}, kZero, x, kDt);
   EXPECT_LT(s.velocity[core::kStick], 0.0);
   EXPECT_GT(s.velocity[core::kBucket], 0.0);
-  // A moving axis that reaches the stop stops at once, and integration never passes it.
+  // A moving axis that reaches the limit is no longer driven: the valve's lag carries it a
+  // little past (the firmware limiter zeroes the target, it does not brake), never beyond the
+  // mechanical stop at the limit + overtravel, and it comes to rest.
   core::AxisArray y = MidPositions(p);
   ActuatorState m;
   for (int k = 0; k < 1000; ++k) {
     ActuatorStep(p, &m, {1, 1, 1, 1}, kZero, y, kDt);
     IntegratePosition(p, m, &y, kDt);
   }
-  EXPECT_EQ(y[core::kBoom], p[core::kBoom].end_stop_max);
-  EXPECT_EQ(y[core::kBucket], p[core::kBucket].end_stop_min);
-  EXPECT_EQ(m.velocity[core::kBoom], 0.0);
-  EXPECT_EQ(y[core::kSwing], p[core::kSwing].end_stop_max);
+  EXPECT_GT(y[core::kBoom], p[core::kBoom].end_stop_max);
+  EXPECT_LE(y[core::kBoom], p[core::kBoom].end_stop_max + p[core::kBoom].overtravel);
+  // Boom + at 18.5 mm/s with a 0.10-s lag coasts ~1.9 mm.
+  EXPECT_NEAR(y[core::kBoom] - p[core::kBoom].end_stop_max, 0.0185 * 0.10, 0.0005);
+  EXPECT_LT(y[core::kBucket], p[core::kBucket].end_stop_min);
+  EXPECT_GE(y[core::kBucket], p[core::kBucket].end_stop_min - p[core::kBucket].overtravel);
+  EXPECT_LT(std::abs(m.velocity[core::kBoom]), 1e-9);
+  EXPECT_EQ(y[core::kSwing], p[core::kSwing].end_stop_max + p[core::kSwing].overtravel);
+  // With no overtravel the stop is rigid at the limit.
+  HydraulicParams rigid = p;
+  rigid[core::kBoom].overtravel = 0.0;
+  core::AxisArray z = MidPositions(p);
+  ActuatorState r;
+  for (int k = 0; k < 1000; ++k) {
+    ActuatorStep(rigid, &r, {1, 0, 0, 0}, kZero, z, kDt);
+    IntegratePosition(rigid, r, &z, kDt);
+  }
+  EXPECT_EQ(z[core::kBoom], p[core::kBoom].end_stop_max);
+  EXPECT_EQ(r.velocity[core::kBoom], 0.0);
 }
 
 TEST(ActuatorTest, NonFiniteInputsCountAsZero) {

@@ -85,8 +85,8 @@ class DigCycleSimTest : public ::testing::Test {
   Eigen::Vector2d target_{1.1, 0.25};
 };
 
-// Everything a weighed cycle must satisfy, whichever dig ran.
-void CheckWeighedCycle(const Outcome& o, double heaped_kg) {
+// Everything a weighed cycle must satisfy, whichever dig ran; `cut`: the dig reached the soil.
+void CheckWeighedCycle(const Outcome& o, double heaped_kg, bool cut = true) {
   ASSERT_TRUE(o.cycle.ok) << o.cycle.error;
   EXPECT_EQ(o.cycle.follower_timeouts, 0);
   for (const auto& st : o.cycle.dig_stages) EXPECT_FALSE(st.timed_out) << st.name;
@@ -100,9 +100,13 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg) {
   // truck during the carry counts too, as on a real scale).
   EXPECT_NEAR(o.scale, o.fill_before_dump - o.fill_after_dump, 0.05 + o.truck_before_dump);
   EXPECT_NEAR(o.scale, o.truck_after_dump, 0.025 + 1e-9);
-  // A payload, and no more than the heaped capacity.
-  EXPECT_GT(o.scale, 0.0);
+  // No more than the heaped capacity.
   EXPECT_LE(o.scale, heaped_kg + 0.05);
+  if (!cut) {
+    EXPECT_LT(o.deepest_cut, 0.005);
+    EXPECT_EQ(o.scale, 0.0);
+  } else {
+  EXPECT_GT(o.scale, 0.0);
   // The dig reshaped the pile where the bucket passed: a pit several cm deep in the bucket's
   // vertical plane through the target (about the swing axis; Fixed Dig digs at its own
   // absolute radius, ~0.3 m inside the target's), within half the bucket width of it.
@@ -113,6 +117,7 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg) {
   const double yaw_cut = std::atan2(o.cut_y - axis.y(), o.cut_x - axis.x());
   EXPECT_LT(std::abs(yaw_cut - yaw_target) * r_cut, 0.125 + 0.025);
   EXPECT_GT(r_cut, 0.6);
+  }
   // Every phase change went through the motion interface as a handoff: the dig owner's claim
   // (the machine was inactive: no terminal zero), dig -> carry, carry -> dump, the dump's
   // release.
@@ -146,31 +151,33 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg) {
 TEST_F(DigCycleSimTest, ReferenceDigFillsTheBucketAndTheScaleWeighsIt) {
   const Outcome o = Run(DigMethod::kReferenceDig, 1);
   CheckWeighedCycle(o, 7.5);
-  // A competent dig fills the bucket: measured 7.00 kg on the scale (heaped capacity 7.5 kg;
-  // the carry pose retains ~7.0 kg).
-  EXPECT_GT(o.scale, 6.0);
+  // A competent dig fills the bucket (measured 6.76 kg after the dig, heaped capacity 7.5 kg);
+  // the carry to the truck loses part of it, because near the unloading point the real
+  // machine's bucket curls to at most ~115 deg of pitch (measured 4.65 kg on the scale).
+  EXPECT_GT(o.fill_before_dump + o.truck_before_dump, 4.0);
+  EXPECT_GT(o.scale, 4.0);
 }
 
-TEST_F(DigCycleSimTest, FixedDigOnAResetPileIsWeighed) {
+// Fixed Dig as the runtime runs it (normalized set-points): on the real machine's maps its
+// entry leaves the teeth ~10 cm above the paper's nominal 0.30-m pile (surface at Z -0.70), and
+// its curl keeps them above it: it completes all three stages and collects nothing. That the
+// paper's Fixed Dig collected 2.68 kg says the real surface sits higher in fk_root than this
+// scene's (the pool floor's height is not published).
+TEST_F(DigCycleSimTest, FixedDigOnTheNominalPileCompletesAboveTheSurface) {
   const Outcome o = Run(DigMethod::kFixedDig, 1);
-  CheckWeighedCycle(o, 7.5);
+  CheckWeighedCycle(o, 7.5, /*cut=*/false);
   ASSERT_EQ(o.cycle.dig_stages.size(), 3u);
-  // Measured 7.00 kg, as much as the reference dig: on the paper's nominal 0.30-m pile the
-  // absolute set-points enter 5 cm deep and the curl sweeps the teeth ~10 cm deep through it,
-  // which fills this model's bucket.
-  EXPECT_GT(o.scale, 6.0);
 }
 
-// Fixed Dig's set-points are absolute, the reference dig follows the surface: on a reset pile
-// 5 cm lower than nominal (0.25 m above the floor) the entry only touches the surface. Measured
-// 7.00 kg (reference) vs 3.90 kg (Fixed Dig); 8 cm lower: 7.00 vs 1.05 kg.
-TEST_F(DigCycleSimTest, OnALowerResetPileTheReferenceDigCollectsClearlyMore) {
-  const Outcome ref = Run(DigMethod::kReferenceDig, 1, 0.25);
-  const Outcome fix = Run(DigMethod::kFixedDig, 1, 0.25);
+// A pile 0.40 m above the floor brings the surface to Fixed Dig's entry: measured 3.70 kg
+// (Fixed Dig) vs 4.40 kg (reference dig, which follows the surface wherever it is).
+TEST_F(DigCycleSimTest, OnAHigherPileFixedDigCutsAndTheReferenceDigStillCollectsMore) {
+  const Outcome ref = Run(DigMethod::kReferenceDig, 1, 0.40);
+  const Outcome fix = Run(DigMethod::kFixedDig, 1, 0.40);
   CheckWeighedCycle(ref, 7.5);
   CheckWeighedCycle(fix, 7.5);
-  EXPECT_GT(fix.scale, 0.0);
-  EXPECT_GT(ref.scale, fix.scale + 2.0);
+  EXPECT_GT(fix.scale, 2.0);
+  EXPECT_GT(ref.scale, fix.scale);
 }
 
 TEST_F(DigCycleSimTest, RepeatedRunsAreDeterministic) {

@@ -29,7 +29,7 @@ class ReferenceDigPlanTest : public ::testing::Test {
 };
 
 TEST_F(ReferenceDigPlanTest, AReachableDigIsNotMoved) {
-  const Eigen::Vector2d xy(1.1, 0.25);
+  const Eigen::Vector2d xy(1.15, 0.25);  // entry, drag, curl and lift all within reach
   const PlannedPath p = PlanReferenceDig({}, ik_, linkage_, xy, -0.7, Start(xy));
   ASSERT_TRUE(p.ok) << p.error;
   EXPECT_EQ(p.pulled_in_m, 0.0);

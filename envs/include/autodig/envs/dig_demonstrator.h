@@ -28,15 +28,19 @@
 namespace autodig::envs {
 
 struct DigDemonstratorConfig {
-  // The reference dig, shortened to fit dig and lift into the 130-period cap (measured with
-  // `autodig record demos --trace`, 12 episodes, at full speed: mission's defaults, 0.6
-  // penetration speed and a 0.30-m lift, end after the cap in 11 of 12; the lift alone takes 45
-  // periods, boom-up at its 18.5-mm/s limit): full-speed penetration and a 0.20-m lift, enough
-  // to clear the pile for the loaded transport.
+  // The reference dig, shortened to fit dig and lift into the 130-period cap. On the real
+  // machine's maps the bucket turns ~1.0 deg per mm of cylinder (and the descent from the
+  // pre-dig pose alone takes 24-35 periods), so with the mission's defaults no episode ends
+  // within the cap: full-speed penetration, a 0.25-m drag curling to 130 deg, a curl to 160 deg
+  // and a 0.15-m lift (measured with `autodig record demos --trace`, seeds 1-6: 107-122 steps,
+  // 5.2-6.7 kg).
   mission::ReferenceDigConfig dig = [] {
     mission::ReferenceDigConfig c;
     c.penetrate_speed_scale = 1.0;
-    c.lift_m = 0.20;
+    c.lift_m = 0.15;
+    c.drag_m = 0.25;
+    c.drag_end_pitch_deg = 130;
+    c.carry_pitch_deg = 160;
     return c;
   }();
   // Follower settings; max_speed is replaced by the machine's speed limits (full speed) unless

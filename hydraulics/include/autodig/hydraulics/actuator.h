@@ -48,9 +48,14 @@ struct DirectionParams {
 struct AxisHydraulicParams {
   DirectionParams positive;
   DirectionParams negative;
-  // End stops in the rate frame [m encoder] (swing: yaw [rad]): no motion beyond them.
+  // The controller's stroke limits in the rate frame [m encoder] (swing: yaw [rad]): at or
+  // beyond one, no drive outward (the valve target is zeroed; the firmware's limiter).
   double end_stop_min = 0.0;
   double end_stop_max = 1.0;
+  // How far the cylinder can physically coast past a stroke limit before the rigid mechanical
+  // stop [m] (swing [rad]): the valve's lag carries it a little beyond the limit. The real
+  // sweeps reach 8 (boom), 14 (stick) and 10 mm (bucket) past today's firmware limits.
+  double overtravel = 0.0;
   // Cap on the load speed-up factor for assisting loads (1 = the valve meters the flow, so a
   // helping load cannot exceed the unloaded speed).
   double assist_speedup_max = 1.0;
@@ -64,6 +69,7 @@ struct AxisHydraulicParams {
     a->Visit("negative", &negative);
     a->Visit("end_stop_min", &end_stop_min, -10.0, 10.0);
     a->Visit("end_stop_max", &end_stop_max, -10.0, 10.0);
+    a->Visit("overtravel", &overtravel, 0.0, 0.05);
     a->Visit("assist_speedup_max", &assist_speedup_max, 1.0, 3.0);
   }
 };
@@ -77,15 +83,16 @@ struct AxisHydraulicParams {
 struct HydraulicParams {
   std::array<AxisHydraulicParams, core::kNumAxes> axis = {
       AxisHydraulicParams{
-          {0.16, 0.0185, 0.10, 9000.0}, {0.13, 0.0351, 0.12, 6500.0}, 0.080, 0.190, 1.0},
+          {0.16, 0.0185, 0.10, 9000.0}, {0.13, 0.0351, 0.12, 6500.0}, 0.080, 0.190, 0.008, 1.0},
       AxisHydraulicParams{
-          {0.14, 0.0357, 0.08, 6000.0}, {0.18, 0.0444, 0.09, 4400.0}, 0.060, 0.220, 1.0},
+          {0.14, 0.0357, 0.08, 6000.0}, {0.18, 0.0444, 0.09, 4400.0}, 0.060, 0.220, 0.014, 1.0},
       AxisHydraulicParams{
-          {0.15, 0.0419, 0.07, 3000.0}, {0.12, 0.0342, 0.06, 4000.0}, 0.060, 0.160, 1.0},
+          {0.15, 0.0419, 0.07, 3000.0}, {0.12, 0.0342, 0.06, 4000.0}, 0.060, 0.160, 0.010, 1.0},
       AxisHydraulicParams{{0.12, 0.35, 0.25, 60.0},
                           {0.14, 0.35, 0.25, 60.0},
                           -core::DegToRad(110.0),
                           core::DegToRad(110.0),
+                          0.0,
                           1.0},
   };
 

@@ -23,8 +23,8 @@ struct ReferenceDigConfig {
   double entry_offset_m = -0.10;      // entry radius minus the target's (about the swing axis)
   double entry_clearance_m = 0.04;    // teeth above the surface before penetrating
   double entry_pitch_deg = 65.0;      // pitch while penetrating
-  double drag_end_pitch_deg = 120.0;  // pitch at the end of the drag (curling while dragging)
-  double carry_pitch_deg = 185.0;     // pitch after the curl (largest retention)
+  double drag_end_pitch_deg = 100.0;  // pitch at the end of the drag (curling while dragging)
+  double carry_pitch_deg = 165.0;     // pitch after the curl (largest retention)
   double curl_raise_m = 0.04;         // pivot raised during the curl
   double lift_m = 0.30;               // teeth raised after the curl
   double spacing_m = 0.02;            // waypoint spacing along the drag
