@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone: install what is missing, build, train the RL Tracker with the
 # paper's defaults (2M steps, PPO, 80 vectorized MuJoCo environments), then evaluate it on
-# held-out random tasks, on the P01-P10 task file and on the Table II motion protocol, and run
-# a five-scoop mission with it on the simulated site.
+# held-out random tasks, on the P01-P10 task file (in simulation, and on the STM32 emulator
+# through the deployment binary, compared by `eval sim2real`) and on the Table II motion
+# protocol, and run a five-scoop mission with it on the simulated site.
 #
 #   scripts/train-tracker.sh [OUT_DIR] [extra `autodig train tracker` options...]
 #
@@ -29,6 +30,18 @@ echo "== P01-P10 task file"
 "$BIN" eval tracker --policy "$OUT/policy.bin" --tasks assets/tasks/p01_p10.yaml --json "$OUT/eval_p01_p10.json"
 echo "== Table II: RL Tracker vs DLS"
 "$BIN" eval motion --policy "$OUT/policy.bin" --json "$OUT/eval_motion.json"
+echo "== P01-P10 on the STM32 emulator through the deployment binary, and the sim-to-real table"
+LINK=$(mktemp -u /tmp/autodig-stm32-XXXXXX)
+build/bin/autodig-emulator --link "$LINK" > "$OUT/emulator.log" 2>&1 &
+EMU=$!
+trap 'kill $EMU 2>/dev/null || true' EXIT
+for _ in $(seq 50); do [ -e "$LINK" ] && break; sleep 0.1; done
+build/bin/autodig-deploy tasks --port "$LINK" --policy "$OUT/policy.bin" \
+  --tasks assets/tasks/p01_p10.yaml --json "$OUT/emulator_p01_p10.json" ||
+  echo "(the emulator run stopped early; see above)"
+kill $EMU 2>/dev/null || true
+"$BIN" eval sim2real --sim "$OUT/eval_p01_p10.json" --real "$OUT/emulator_p01_p10.json" \
+  --label-real emulator --png "$OUT/sim2real.png" --json "$OUT/sim2real.json" || true
 echo "== a five-scoop mission with the tracker for approach and transport (simulated site)"
 "$BIN" mission run --policy "$OUT/policy.bin" --json "$OUT/mission_run.json" \
   --png "$OUT/mission_pile.png" || echo "(the mission stopped early; see above)"
@@ -36,4 +49,4 @@ echo
 echo "results in $OUT:"
 echo "  policy.bin (deployable policy), checkpoint.bin (resume), learning_curve.png, progress.csv,"
 echo "  tracker_config.yaml (effective config), eval_tracker.json, eval_p01_p10.json, eval_motion.json,"
-echo "  mission_run.json, mission_pile.png"
+echo "  emulator_p01_p10.json, sim2real.json, sim2real.png, mission_run.json, mission_pile.png"

@@ -249,20 +249,52 @@ bool WireCommand::IsZero() const {
   return aux[0] == 0.0 && aux[1] == 0.0;
 }
 
-core::AxisArray WireSigns(core::CommandMode mode) {
+namespace {
+// Firmware frame -> internal: the controller's swing angle is the URDF joint, -yaw.
+constexpr core::AxisArray kFirmwareToInternal{1.0, 1.0, 1.0, -1.0};
+// Wire -> firmware frame per schema: the velocity loop's boom and stick targets are
+// -1000 x the reference.
+core::AxisArray WireToFirmwareSigns(core::CommandMode mode) {
   if (mode == core::CommandMode::kNormalized) return {1.0, 1.0, 1.0, 1.0};
   return {-1.0, -1.0, 1.0, 1.0};
 }
+core::AxisArray Times(const core::AxisArray& s, const core::AxisArray& v) {
+  core::AxisArray out;
+  for (std::size_t a = 0; a < core::kNumAxes; ++a) out[a] = s[a] * v[a] + 0.0;  // no -0
+  return out;
+}
+}  // namespace
+
+core::AxisArray WireSigns(core::CommandMode mode) {
+  return Times(WireToFirmwareSigns(mode), kFirmwareToInternal);
+}
 
 core::AxisArray InternalToWire(core::CommandMode mode, const core::AxisArray& internal) {
-  const core::AxisArray s = WireSigns(mode);
-  core::AxisArray out;
-  for (std::size_t a = 0; a < core::kNumAxes; ++a) out[a] = s[a] * internal[a] + 0.0;  // no -0
-  return out;
+  return Times(WireSigns(mode), internal);
 }
 
 core::AxisArray WireToInternal(core::CommandMode mode, const core::AxisArray& wire) {
   return InternalToWire(mode, wire);  // each factor is its own inverse
+}
+
+core::AxisArray WireToFirmware(core::CommandMode mode, const core::AxisArray& wire) {
+  return Times(WireToFirmwareSigns(mode), wire);
+}
+
+core::AxisArray FirmwareToWire(core::CommandMode mode, const core::AxisArray& firmware) {
+  return WireToFirmware(mode, firmware);
+}
+
+core::AxisArray FirmwareToInternal(const core::AxisArray& firmware) {
+  return Times(kFirmwareToInternal, firmware);
+}
+
+double YawFromReportedSwingDeg(double reported_deg) {
+  return kFirmwareToInternal[core::kSwing] * core::DegToRad(reported_deg) + 0.0;
+}
+
+double ReportedSwingDegFromYaw(double yaw_rad) {
+  return kFirmwareToInternal[core::kSwing] * core::RadToDeg(yaw_rad) + 0.0;
 }
 
 core::AxisArray TelemetryVRefToInternal(const std::array<double, 4>& v_ref) {
@@ -270,7 +302,7 @@ core::AxisArray TelemetryVRefToInternal(const std::array<double, 4>& v_ref) {
 }
 
 core::AxisArray TelemetryPidOutToInternal(const std::array<double, 4>& pid_out) {
-  return {pid_out[0], pid_out[1], pid_out[2], pid_out[3]};
+  return FirmwareToInternal({pid_out[0], pid_out[1], pid_out[2], pid_out[3]});
 }
 
 double UnwrapSwingDeg(double reported_deg, std::optional<double> previous_deg) {

@@ -179,8 +179,9 @@ void Stm32Emulator::SampleEncoders(std::uint32_t now_ms) {
 }
 
 void Stm32Emulator::SampleImuAndPots() {
-  sensors_.yaw_deg = WrapYaw360(core::RadToDeg(position_[kSwing]));
-  sensors_.yaw_rate_degps = float(core::RadToDeg(act_.velocity[kSwing]));
+  // The IMU reports the URDF swing joint's angle (-yaw), wrapped into [0, 360).
+  sensors_.yaw_deg = WrapYaw360(ReportedSwingDegFromYaw(position_[kSwing]));
+  sensors_.yaw_rate_degps = float(ReportedSwingDegFromYaw(act_.velocity[kSwing]));
   const double enc[3] = {sensors_.length_cmm[0] * 1e-5, sensors_.length_cmm[1] * 1e-5,
                          sensors_.length_cmm[2] * 1e-5};
   sensors_.boom_angle_deg = core::RadToDeg(linkage_.JointFromCylinder(core::kBoom, enc[0]));
@@ -223,7 +224,7 @@ void Stm32Emulator::Period(std::uint32_t now_ms) {
   // The plant over the coming period, valves held.
   const double dt = period / config_.substeps;
   const core::AxisArray no_load{0, 0, 0, 0};
-  const core::AxisArray valve = fw_.valve();
+  const core::AxisArray valve = FirmwareToInternal(fw_.valve());
   for (int s = 0; s < config_.substeps; ++s) {
     hydraulics::ActuatorStep(params_.hydraulics, &act_, valve, no_load, position_, dt);
     hydraulics::IntegratePosition(params_.hydraulics, act_, &position_, dt);

@@ -296,8 +296,8 @@ void Stm32Firmware::ServoMap(const std::array<float, 4>& in) {
 
 std::array<float, 4> Stm32Firmware::Limit(std::array<float, 4> v,
                                           const FirmwareSensors& s) const {
-  // Internal sign: positive boom/stick lengthen, positive bucket shortens, positive swing
-  // increases yaw; so the "lengthening" command is v, v, -v.
+  // Firmware frame: positive boom/stick lengthen, positive bucket shortens, positive swing
+  // increases the reported swing angle; so the "lengthening" command is v, v, -v.
   const float lengthening[3] = {v[0], v[1], -v[2]};
   for (std::size_t a = 0; a < 3; ++a) {
     if (s.length_cmm[a] >= p_.stroke_max_cmm[a] && lengthening[a] > 0.0f) v[a] = 0.0f;
@@ -320,16 +320,16 @@ void Stm32Firmware::Control(std::uint32_t now_ms, const FirmwareSensors& s) {
     ServoMap(latest_.axis);  // tracks (Z1, Z2) are not modelled
     failsafe_ = false;
   } else if (valid && mode_ == 2 && s.encoder_ok && s.imu_ok) {
-    // Targets in the internal sign [mm/s; deg/s]: the one sign conversion of the link.
-    const core::AxisArray ref_internal = WireToInternal(
+    // Targets in the firmware frame [mm/s; deg/s] (link_protocol's sign tables).
+    const core::AxisArray ref_fw = WireToFirmware(
         CommandMode::kVelocity,
         {latest_.axis[0], latest_.axis[1], latest_.axis[2],
          std::fmin(p_.swing_ref_max_radps, std::fmax(-p_.swing_ref_max_radps, latest_.axis[3]))});
     std::array<float, 4> req;
-    for (std::size_t a = 0; a < 3; ++a) req[a] = float(ref_internal[a]) * kMToMm;
-    req[3] = float(ref_internal[3]) * kRadToDeg;
+    for (std::size_t a = 0; a < 3; ++a) req[a] = float(ref_fw[a]) * kMToMm;
+    req[3] = float(ref_fw[3]) * kRadToDeg;
     const std::array<float, 4> tgt = Limit(req, s);
-    // Measured speeds in the internal sign: the encoders' (positive lengthening) for boom and
+    // Measured speeds in the firmware frame: the encoders' (positive lengthening) for boom and
     // stick, the bucket's negated, the gyro for swing.
     const float meas[4] = {s.speed_cmmps[0] / 100.0f, s.speed_cmmps[1] / 100.0f,
                            -s.speed_cmmps[2] / 100.0f, s.yaw_rate_degps};
@@ -386,7 +386,7 @@ TelemetryRow Stm32Firmware::Telemetry(std::uint32_t now_ms, const FirmwareSensor
   r.swing_angle_deg = s.yaw_deg;
   r.swing_vel_degps = s.yaw_rate_degps;
   if (valid && mode_ == 2) {
-    const core::AxisArray v_ref = InternalToWire(
+    const core::AxisArray v_ref = FirmwareToWire(
         CommandMode::kVelocity, {target_[0], target_[1], target_[2], target_[3]});
     for (std::size_t a = 0; a < 4; ++a) {
       r.v_ref[a] = float(v_ref[a]);

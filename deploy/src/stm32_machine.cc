@@ -196,8 +196,8 @@ void Stm32Machine::UpdateState(const TelemetryRow& row) {
     s.joint_rad[a] = linkage_.JointFromCylinder(core::Axis(a), s.cyl_pos_m[a]);
   }
   swing_deg_ = UnwrapSwingDeg(row.swing_angle_deg, swing_deg_);
-  s.swing_rad = core::DegToRad(*swing_deg_);
-  s.swing_rate_radps = core::DegToRad(row.swing_vel_degps);
+  s.swing_rad = YawFromReportedSwingDeg(*swing_deg_);
+  s.swing_rate_radps = YawFromReportedSwingDeg(row.swing_vel_degps);
   const core::FkResult fk = kin_.Fk({s.joint_rad[0], s.joint_rad[1], s.joint_rad[2], s.swing_rad});
   // Sensors refresh at 10 Hz and rows come at 20 Hz: difference successive sensor samples
   // (their STM32 stamps) rather than rows, which would alternate between 0 and twice the rate.

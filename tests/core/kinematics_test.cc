@@ -48,6 +48,18 @@ TEST(KinematicsTest, PitchIsMinusSumOfSagittalAnglesAndIgnoresYaw) {
   }
 }
 
+// The machine runtime's own FK test pose (MACHINE-FACTS): URDF swing 0.3473, boom 0.85172, stick
+// 1.82963, bucket 2.00713 rad puts the tooth tip at (0.767383, -0.299489, -0.301587) m in
+// fk_root. The runtime's swing value is the URDF joint (axis (0, 0, -1): positive turns right);
+// the machine coordinate here is the yaw, its negative.
+TEST(KinematicsTest, GoldenPoseOfTheMachineRuntime) {
+  const Kinematics& k = Kinematics::Default();
+  const Eigen::Vector3d tip = k.Tip({0.85172, 1.82963, 2.00713, -0.3473});
+  EXPECT_NEAR(tip.x(), 0.767383, 1e-6);
+  EXPECT_NEAR(tip.y(), -0.299489, 1e-6);
+  EXPECT_NEAR(tip.z(), -0.301587, 1e-6);
+}
+
 TEST(KinematicsTest, PositiveYawTurnsTheArmToTheLeft) {
   const Kinematics& k = Kinematics::Default();
   JointArray q{0.5, 1.6, 3.0, 0.0};

@@ -21,21 +21,30 @@ using core::CommandMode;
 
 // ---- Signs and yaw -----------------------------------------------------------------------------
 
-TEST(LinkSigns, OnlyVelocityBoomAndStickFlip) {
-  EXPECT_EQ(WireSigns(CommandMode::kNormalized), (core::AxisArray{1, 1, 1, 1}));
-  EXPECT_EQ(WireSigns(CommandMode::kVelocity), (core::AxisArray{-1, -1, 1, 1}));
+TEST(LinkSigns, VelocityBoomAndStickFlipAndTheSwingIsMirroredInBothSchemas) {
+  // The controller's swing angle is the URDF joint (-yaw): positive X1 / swing_radps turns the
+  // arm to the right, a positive internal swing (yaw) to the left.
+  EXPECT_EQ(WireSigns(CommandMode::kNormalized), (core::AxisArray{1, 1, 1, -1}));
+  EXPECT_EQ(WireSigns(CommandMode::kVelocity), (core::AxisArray{-1, -1, 1, -1}));
   const core::AxisArray internal{0.01, -0.02, 0.03, 0.1};
   EXPECT_EQ(InternalToWire(CommandMode::kVelocity, internal),
-            (core::AxisArray{-0.01, 0.02, 0.03, 0.1}));
-  EXPECT_EQ(InternalToWire(CommandMode::kNormalized, internal), internal);
+            (core::AxisArray{-0.01, 0.02, 0.03, -0.1}));
+  EXPECT_EQ(InternalToWire(CommandMode::kNormalized, internal),
+            (core::AxisArray{0.01, -0.02, 0.03, -0.1}));
+  // The firmware frame: velocity boom and stick negated, swing as on the wire.
+  EXPECT_EQ(WireToFirmware(CommandMode::kVelocity, {0.01, 0.02, 0.03, 0.1}),
+            (core::AxisArray{-0.01, -0.02, 0.03, 0.1}));
+  EXPECT_EQ(FirmwareToInternal({0.1, 0.2, 0.3, 0.4}), (core::AxisArray{0.1, 0.2, 0.3, -0.4}));
+  EXPECT_DOUBLE_EQ(YawFromReportedSwingDeg(45.0), -core::DegToRad(45.0));
+  EXPECT_DOUBLE_EQ(ReportedSwingDegFromYaw(core::DegToRad(-45.0)), 45.0);
   for (CommandMode m : {CommandMode::kNormalized, CommandMode::kVelocity})
     EXPECT_EQ(WireToInternal(m, InternalToWire(m, internal)), internal);
   // No "-0" goes out for a zero.
   EXPECT_FALSE(std::signbit(InternalToWire(CommandMode::kVelocity, {0, 0, 0, 0})[0]));
-  // Telemetry: v_ref in the velocity schema's wire signs, pid_out in the internal sign.
-  EXPECT_EQ(TelemetryVRefToInternal({10, -5, 3, 2}), (core::AxisArray{-10, 5, 3, 2}));
+  // Telemetry: v_ref in the velocity schema's wire signs, pid_out in the firmware frame.
+  EXPECT_EQ(TelemetryVRefToInternal({10, -5, 3, 2}), (core::AxisArray{-10, 5, 3, -2}));
   EXPECT_EQ(TelemetryPidOutToInternal({-0.3, 0.2, 0.1, 0.4}),
-            (core::AxisArray{-0.3, 0.2, 0.1, 0.4}));
+            (core::AxisArray{-0.3, 0.2, 0.1, -0.4}));
 }
 
 TEST(LinkSigns, SwingUnwrap) {

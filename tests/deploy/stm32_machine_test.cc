@@ -171,7 +171,7 @@ TEST_F(LinkTest, CommandsAreClampedToTheActuatorLimits) {
   const auto& h = params_.hydraulics.axis;
   EXPECT_FLOAT_EQ(cmd.axis[0], float(h[0].negative.speed_limit));
   EXPECT_FLOAT_EQ(cmd.axis[1], float(-h[1].positive.speed_limit));
-  EXPECT_FLOAT_EQ(cmd.axis[3], float(h[3].positive.speed_limit));
+  EXPECT_FLOAT_EQ(cmd.axis[3], float(-h[3].positive.speed_limit));  // mirrored swing
 }
 
 TEST_F(LinkTest, NonzeroBeforeTheClaimIsRefusedAndNeverSent) {
@@ -444,6 +444,9 @@ TEST_F(LinkTest, EachAxisMovesTheWayTheWireSignTableSaysInBothSchemas) {
       std::printf("%s %s +%g: %+.3f %s\n", c.name, core::kAxisNames[a].data(), c.value[a], moved,
                   a < 3 ? "mm" : "deg");
       EXPECT_GT(moved * c.expected[a], a < 3 ? 0.5 : 1.0) << "moved " << moved;
+      // The reported swing angle is the URDF joint: its increase turns the arm to the right,
+      // i.e. the emulated machine's yaw (left positive) falls.
+      if (a == 3) EXPECT_LT(emu_->snapshot().position[core::kSwing], 0.0);
       for (int b = 0; b < 4; ++b)
         if (b != a) EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
     }
@@ -490,11 +493,11 @@ TEST_F(LinkTest, StateMovesTheInternalWayInBothSchemas) {
       const double moved = a < 3 ? (s1.cyl_pos_m[a] - s0.cyl_pos_m[a]) * 1e3
                                  : core::RadToDeg(s1.swing_rad - s0.swing_rad);
       EXPECT_GT(moved * internal_dir[a], a < 3 ? 0.5 : 1.0) << "moved " << moved;
-      // On the wire: velocity boom and stick negated, everything else as is.
+      // On the wire: velocity boom and stick negated, the swing mirrored in both schemas.
       const auto cmds = emu_->recorded_commands();
       ASSERT_FALSE(cmds.empty());
       const double sent = cmds.front().value[a];
-      const double sign = c.mode == CommandMode::kVelocity && a < 2 ? -1.0 : 1.0;
+      const double sign = (c.mode == CommandMode::kVelocity && a < 2) || a == 3 ? -1.0 : 1.0;
       EXPECT_NEAR(sent, sign * c.value[a], 1e-6);
     }
   }
@@ -526,11 +529,12 @@ TEST_F(LinkTest, TheIdleFlagIsNotAFaultOtherFlagsStillAre) {
 
 TEST_F(LinkTest, SwingIsUnwrappedFromANegativeStartAndAcrossZero) {
   EmulatorConfig c;
-  c.initial_yaw_rad = core::DegToRad(-10.0);
+  c.initial_yaw_rad = core::DegToRad(-10.0);  // 10 deg to the right
   Restart(c);
   m_->Cycle();
   m_->Cycle();
-  EXPECT_NEAR(m_->last_row()->swing_angle_deg, 350.0, 1e-3);  // what the controller reports
+  // The controller reports the URDF swing joint (+10 deg to the right); back to yaw -10 deg.
+  EXPECT_NEAR(m_->last_row()->swing_angle_deg, 10.0, 1e-3);
   EXPECT_NEAR(core::RadToDeg(State().swing_rad), -10.0, 1e-3);
   Claim(CommandMode::kVelocity);
   double prev = core::RadToDeg(State().swing_rad);
@@ -546,9 +550,9 @@ TEST_F(LinkTest, SwingIsUnwrappedFromANegativeStartAndAcrossZero) {
     const double raw = m_->last_row()->swing_angle_deg;
     EXPECT_GE(raw, 0.0);
     EXPECT_LT(raw, 360.0);
-    wrapped_seen |= raw < 180.0;
+    wrapped_seen |= raw > 180.0;
   }
-  EXPECT_TRUE(wrapped_seen);
+  EXPECT_TRUE(wrapped_seen);  // the reported angle went through 0 into [350, 360)
   EXPECT_GT(prev, 5.0);
   EXPECT_LT(max_step, 3.0);
   // The truth agrees with the unwrapped angle.
@@ -560,7 +564,8 @@ TEST_F(LinkTest, SwingIsUnwrappedFromANegativeStartAndAcrossZero) {
     prev = core::RadToDeg(State().swing_rad);
   }
   EXPECT_LT(prev, -5.0);
-  EXPECT_GT(m_->last_row()->swing_angle_deg, 340.0);
+  EXPECT_LT(m_->last_row()->swing_angle_deg, 20.0);
+  EXPECT_GT(m_->last_row()->swing_angle_deg, 5.0);
 }
 
 TEST(EmulatorConfig, BadFieldIsNamed) {

@@ -40,25 +40,38 @@ struct WireCommand {
 
 // ---- Signs: the one place where the project's convention meets the wire's ------------------
 //
-// Inside the project (core::Command, hydraulics::kCommandToRate, the manual/joystick schema):
-// positive boom / stick LENGTHEN their cylinders, positive bucket SHORTENS the bucket cylinder,
-// positive swing increases the reported swing angle. On the wire (STM32-LINK.md sign table) the
-// manual schema means the same; the velocity schema's positive boom_mps / stick_mps SHORTEN
-// (the firmware's velocity targets are -1000 x boom_mps, -1000 x stick_mps, +1000 x bucket_mps,
-// swing_radps in deg/s, all in the internal convention). So only velocity boom and stick flip.
-// Stm32Machine and the emulator's firmware model both convert through these functions, and no
-// other code negates an axis for the link.
+// Inside the project (core::Command, hydraulics::kCommandToRate, MachineState): positive boom /
+// stick LENGTHEN their cylinders, positive bucket SHORTENS the bucket cylinder, positive swing
+// increases the yaw (turns the arm to the LEFT, +Y; core::Kinematics: the URDF swing joint, axis
+// (0, 0, -1), is -yaw). The controller (MACHINE-FACTS, STM32-LINK.md sign table) works in its own
+// axis frame ("firmware frame"): the cylinders as inside the project, but its swing angle is the
+// URDF swing joint's value, so positive X1 / swing_radps turns the arm to the RIGHT and makes
+// the reported swing_angle_deg increase. On the wire the manual schema is the firmware frame;
+// the velocity schema's positive boom_mps / stick_mps SHORTEN (the firmware's loop targets are
+// -1000 x boom_mps, -1000 x stick_mps, +1000 x bucket_mps, swing_radps in deg/s).
+// Stm32Machine and the emulator convert through these functions only; no other code negates an
+// axis for the link.
 
-// Per-axis factor wire = factor * internal (= internal * factor back; each is +-1).
+// Per-axis factor wire = factor * internal (= internal * factor back; each is +-1): manual
+// {+1, +1, +1, -1}, velocity {-1, -1, +1, -1}.
 core::AxisArray WireSigns(core::CommandMode mode);
 // Internal command values -> the values sent in `mode`'s schema, and back.
 core::AxisArray InternalToWire(core::CommandMode mode, const core::AxisArray& internal);
 core::AxisArray WireToInternal(core::CommandMode mode, const core::AxisArray& wire);
+// Wire values of `mode` -> the firmware frame (its loop targets and valve outputs), and back.
+core::AxisArray WireToFirmware(core::CommandMode mode, const core::AxisArray& wire);
+core::AxisArray FirmwareToWire(core::CommandMode mode, const core::AxisArray& firmware);
+// Firmware frame (valve outputs, pid_out_*) -> internal: the swing is mirrored.
+core::AxisArray FirmwareToInternal(const core::AxisArray& firmware);
+// The controller's swing angle (unwrapped, [deg], the URDF joint value) <-> the internal yaw
+// [rad]; the same factor for the swing rate (swing_vel_degps <-> yaw rate).
+double YawFromReportedSwingDeg(double reported_deg);
+double ReportedSwingDegFromYaw(double yaw_rad);
 
 // Telemetry loop columns. boom_v_ref_mmps .. swing_v_ref_degps carry the velocity reference in
 // the velocity schema's wire signs (the firmware prints -target for boom and stick, i.e. 1000 x
 // the command it received, and 0 once a limit applies); pid_out_* carry the valve command in the
-// firmware's axis sign, which is the internal convention. These give both in internal signs.
+// firmware frame. These give both in internal signs.
 core::AxisArray TelemetryVRefToInternal(const std::array<double, 4>& v_ref);
 core::AxisArray TelemetryPidOutToInternal(const std::array<double, 4>& pid_out);
 
