@@ -89,7 +89,10 @@ core::AxisArray ControllerStep(const ControllerParams& p, ControllerState* s,
           r > 0.0 ? r / p.ff_full_scale_pos[i] : (r < 0.0 ? r / p.ff_full_scale_neg[i] : 0.0);
       const double err = r - vm;
       if (p.ki[i] > 0.0) s->integral[i] += err * dt;
-      u = ff + p.kp[i] * err + p.ki[i] * s->integral[i];
+      // As the firmware: a zero target gives exactly zero output (no braking term), and the
+      // servo map's dead zone applies to the loop output too (|u| <= 0.15 leaves the valve shut).
+      u = r == 0.0 ? 0.0 : ff + p.kp[i] * err + p.ki[i] * s->integral[i];
+      if (std::abs(u) <= p.manual_dead_zone[i]) u = 0.0;
       s->v_ref_loop[i] = r;
     }
     s->pid_out[i] = u;
@@ -116,7 +119,8 @@ core::AxisArray VelocityModeDeadZone(const ControllerParams& c, const HydraulicP
     const double ff = positive ? c.ff_full_scale_pos[i] : c.ff_full_scale_neg[i];
     const double gain = 1.0 / ff + c.kp[i];  // valve per loop unit of v_ref at rest
     const double vmax = ToLoopUnits(axis, d.speed_limit);
-    out[i] = std::min(1.0, d.dead_zone / (gain * vmax));
+    // The output must clear both the firmware's servo dead zone and the valve's.
+    out[i] = std::min(1.0, std::max(d.dead_zone, c.manual_dead_zone[i]) / (gain * vmax));
   }
   return out;
 }

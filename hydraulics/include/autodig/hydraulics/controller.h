@@ -128,7 +128,8 @@ double FromLoopUnits(core::Axis axis, double loop);
 
 // Derived velocity-mode dead zone in normalized action units, per axis, for one command
 // direction: the smallest |v_ref| / speed_limit whose valve output at rest, (1/ff + kp) v_ref,
-// leaves the valve dead zone (capped at 1). The RL reward's d_dz.
+// clears both the servo map's dead zone (0.15, which the firmware applies to the loop output
+// too) and the valve's (capped at 1). The RL reward's d_dz.
 core::AxisArray VelocityModeDeadZone(const ControllerParams& c, const HydraulicParams& h,
                                      bool positive_direction);
 
