@@ -9,46 +9,13 @@
 #include <stdexcept>
 
 #include "autodig/core/files.h"
+#include "csv_fields.h"
 
 namespace autodig::hydraulics {
 namespace {
 
 using core::Axis;
 
-std::string Trim(const std::string& s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
-  return s.substr(b, e - b);
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(Trim(line.substr(start, comma == std::string::npos ? comma : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-[[noreturn]] void ParseFail(const std::string& name, int line, const std::string& col,
-                            const std::string& what) {
-  throw std::runtime_error(name + ":" + std::to_string(line) + ": column '" + col + "': " + what);
-}
-
-double ParseNumber(const std::string& s, const std::string& name, int line,
-                   const std::string& col) {
-  if (s.empty()) ParseFail(name, line, col, "empty field, expected a number");
-  errno = 0;
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(x))
-    ParseFail(name, line, col, "expected a finite number, got '" + s + "'");
-  return x;
-}
 
 // One hold of constant action: its action and the least-squares velocity (rate frame).
 struct Hold {
@@ -251,26 +218,26 @@ std::vector<LogSample> ParseIdentificationLog(const std::string& text, const std
   core::AxisArray last_time{-core::kInf, -core::kInf, -core::kInf, -core::kInf};
   while (std::getline(in, line)) {
     ++lineno;
-    const std::string t = Trim(line);
+    const std::string t = csv::Trim(line);
     if (t.empty() || t[0] == '#') continue;
-    const std::vector<std::string> f = SplitCsv(t);
+    const std::vector<std::string> f = csv::Split(t);
     if (!have_header) {
       ncols = f.size();
       for (int c = 0; c < 4; ++c) {
         for (std::size_t k = 0; k < f.size(); ++k)
           if (f[k] == cols[c]) idx[c] = int(k);
         if (idx[c] < 0)
-          ParseFail(name, lineno, cols[c],
+          csv::Fail(name, lineno, cols[c],
                     "missing from the header (expected columns time_s,axis,action,position)");
       }
       have_header = true;
       continue;
     }
     if (f.size() != ncols)
-      ParseFail(name, lineno, "*",
+      csv::Fail(name, lineno, "*",
                 "expected " + std::to_string(ncols) + " fields, got " + std::to_string(f.size()));
     LogSample s;
-    s.time_s = ParseNumber(f[idx[0]], name, lineno, cols[0]);
+    s.time_s = csv::Number(f[idx[0]], name, lineno, cols[0]);
     const std::string& ax = f[idx[1]];
     bool found = false;
     for (std::size_t a = 0; a < core::kNumAxes; ++a)
@@ -279,17 +246,17 @@ std::vector<LogSample> ParseIdentificationLog(const std::string& text, const std
         found = true;
       }
     if (!found)
-      ParseFail(name, lineno, cols[1], "unknown axis '" + ax + "' (boom|stick|bucket|swing)");
-    s.action = ParseNumber(f[idx[2]], name, lineno, cols[2]);
+      csv::Fail(name, lineno, cols[1], "unknown axis '" + ax + "' (boom|stick|bucket|swing)");
+    s.action = csv::Number(f[idx[2]], name, lineno, cols[2]);
     if (s.action < -1.0 || s.action > 1.0)
-      ParseFail(name, lineno, cols[2], "action " + f[idx[2]] + " is outside [-1, 1]");
-    s.position = ParseNumber(f[idx[3]], name, lineno, cols[3]);
+      csv::Fail(name, lineno, cols[2], "action " + f[idx[2]] + " is outside [-1, 1]");
+    s.position = csv::Number(f[idx[3]], name, lineno, cols[3]);
     if (s.time_s < last_time[s.axis])
-      ParseFail(name, lineno, cols[0], "time goes backwards for axis " + ax);
+      csv::Fail(name, lineno, cols[0], "time goes backwards for axis " + ax);
     last_time[s.axis] = s.time_s;
     out.push_back(s);
   }
-  if (!have_header) ParseFail(name, lineno, "time_s", "no header line (empty log)");
+  if (!have_header) csv::Fail(name, lineno, "time_s", "no header line (empty log)");
   return out;
 }
 

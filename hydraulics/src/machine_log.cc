@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "autodig/core/files.h"
+#include "csv_fields.h"
 
 namespace autodig::hydraulics {
 namespace {
@@ -44,30 +45,8 @@ const char* kSweepMeaning[kSweepColumns] = {
     "stick angle [deg]", "bucket angle [deg]", "swing yaw [deg]", "swing rate [deg/s]",
     "RS485 ok [0/1]", "ADC ok [0/1]", "IMU ok [0/1]"};
 
-std::string Trim(const std::string& s) {
-  std::size_t b = 0, e = s.size();
-  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\0'; };
-  while (b < e && blank(s[b])) ++b;
-  while (e > b && blank(s[e - 1])) --e;
-  return s.substr(b, e - b);
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(Trim(line.substr(start, comma == std::string::npos ? comma : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-[[noreturn]] void Fail(const std::string& name, int line, const std::string& col,
-                       const std::string& what) {
-  throw std::runtime_error(name + ":" + std::to_string(line) + ": column '" + col + "': " + what);
-}
+using csv::Fail;
+using csv::Trim;
 
 bool IsNumber(const std::string& s) {
   if (s.empty()) return false;
@@ -76,15 +55,7 @@ bool IsNumber(const std::string& s) {
   return end == s.c_str() + s.size();
 }
 
-double Number(const std::string& s, const std::string& name, int line, const std::string& col) {
-  if (s.empty()) Fail(name, line, col, "empty field, expected a number");
-  errno = 0;
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(x))
-    Fail(name, line, col, "expected a finite number, got '" + s + "'");
-  return x;
-}
+using csv::Number;
 
 double Action(const std::string& s, const std::string& name, int line, const std::string& col) {
   const double x = Number(s, name, line, col);
@@ -246,7 +217,7 @@ std::string DetectMachineLogFormat(const std::string& text) {
   while (std::getline(in, line)) {
     const std::string t = Trim(line);
     if (t.empty()) continue;
-    return DetectFromFields(SplitCsv(t));
+    return DetectFromFields(csv::Split(t));
   }
   return "";
 }
@@ -264,7 +235,7 @@ MachineLog ParseMachineLog(const std::string& text, const std::string& name) {
     ++lineno;
     const std::string t = Trim(line);
     if (t.empty()) continue;
-    std::vector<std::string> f = SplitCsv(t);
+    std::vector<std::string> f = csv::Split(t);
     if (log.format.empty()) {
       log.format = DetectFromFields(f);
       if (log.format.empty())
@@ -296,7 +267,7 @@ MachineLog ParseMachineLog(const std::string& text, const std::string& name) {
       const std::size_t comma = t.find(',');
       const std::string raw = comma == std::string::npos ? "" : Trim(t.substr(comma + 1));
       if (raw.empty()) continue;
-      f = SplitCsv(raw);
+      f = csv::Split(raw);
     }
     if (telemetry && f[0] == "schema_version") {
       if (f != telemetry->header())
