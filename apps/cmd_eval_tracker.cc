@@ -102,11 +102,16 @@ int EvalTracker(const std::vector<std::string>& argv) {
       .Opt("episodes", "200", "random held-out episodes")
       .Opt("seed", "1000000007", "seed of the held-out tasks (disjoint from training seeds)")
       .Opt("config", core::AssetPath("training/tracker.yaml"), "environment config")
+      .Opt("timeout", "60",
+           "tracking time limit of a --tasks task [s] (the machine's catalogs: 60 s; the "
+           "episode-progress feature keeps the trained episode length); random tasks use the "
+           "trained episode")
       .Opt("json", "", "write results as JSON");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
   TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
+  if (!args.Get("tasks").empty()) cfg.env.timeout_s = args.GetDouble("timeout");
   const hydraulics::MachineParams machine = envs::LoadEnvMachine(cfg.env);
   envs::TrackerEnv env(sim::SimWorld::Default(), machine, cfg.env);
   std::mt19937_64 rng(std::uint64_t(args.GetInt("seed")));
@@ -245,7 +250,7 @@ int EvalMotion(const std::vector<std::string>& argv) {
   const double tol = args.GetDouble("tolerance"), timeout = args.GetDouble("timeout");
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
   TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
-  cfg.env.episode_time_s = timeout;
+  cfg.env.timeout_s = timeout;  // the progress feature keeps the trained episode length
   const hydraulics::MachineParams machine = envs::LoadEnvMachine(cfg.env);
   hydraulics::Linkage linkage(machine.linkage);
   const auto trials = MotionTrials(linkage);

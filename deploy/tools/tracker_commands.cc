@@ -35,21 +35,22 @@ namespace autodig::deploy::tools {
 
 const char* const kTrackerUsage =
     "  move --port DEV --policy CKPT --to X Y Z [--mode approach|transport] [--raw]\n"
-    "       [--machine FILE.yaml] [--planner FILE.yaml] [--episode-time S] [--smoothing A]\n"
-    "       [--json FILE]\n"
+    "       [--machine FILE.yaml] [--planner FILE.yaml] [--episode-time S] [--timeout S]\n"
+    "       [--smoothing A] [--json FILE]\n"
     "      Reads the machine state, plans the three-point reference from the current tooth tip\n"
     "      (approach: the planner's pre-dig goal of target X Y Z [m, machine frame], or the raw\n"
     "      point with --raw; transport: to X Y Z), runs the RL Tracker through the motion\n"
     "      interface (velocity mode) with a progress line per second, releases authority with an\n"
     "      acknowledged terminal zero and waits for the controller's safe zero. Prints success,\n"
-    "      time, terminal distance, pitch and the handoff times. --episode-time: the tracker's\n"
-    "      time limit (default 20 s, the trained episode; it also sets the observation's\n"
-    "      episode-progress feature, so keep the trained value on the machine). --smoothing: the\n"
+    "      time, terminal distance, pitch and the handoff times. --episode-time: the trained\n"
+    "      episode (default 20 s; it sets the observation's episode-progress feature, so keep the\n"
+    "      trained value). --timeout: the tracking time limit (default 60 s, the machine's\n"
+    "      catalogs; past the episode the progress feature stays at 1). --smoothing: the\n"
     "      action filter's weight (default 0.6, as trained). SIGINT/SIGTERM stop motion at once.\n"
     "      Exit 0 on success, 1 on failure or any fault (its reason is printed).\n"
     "\n"
     "  tasks --port DEV --policy CKPT --tasks FILE.yaml [--only NAME,...] [--machine FILE.yaml]\n"
-    "        [--planner FILE.yaml] [--episode-time S] [--smoothing A] [--position-tol DEG]\n"
+    "        [--planner FILE.yaml] [--episode-time S] [--timeout S] [--smoothing A] [--position-tol DEG]\n"
     "        [--position-timeout S] [--json FILE]\n"
     "      The sim-to-real task protocol: for each task (e.g. assets/tasks/p01_p10.yaml) first\n"
     "      brings the machine to the task's initial joints (joint-space follower, owner\n"
@@ -143,6 +144,7 @@ struct Setup {
   planning::PlannerConfig planner;
   policy::Mlp mlp;
   double episode_time_s = 20.0;
+  double timeout_s = 60.0;
   double smoothing = 0.6;
 };
 
@@ -152,6 +154,7 @@ void CommonFlags(Flags* f) {
       .Value("--machine")
       .Value("--planner")
       .Value("--episode-time")
+      .Value("--timeout")
       .Value("--smoothing")
       .Value("--json");
 }
@@ -166,6 +169,7 @@ bool LoadSetup(const Flags& f, const char* cmd, Setup* s) {
   s->planner_path = f.Get("--planner", core::AssetPath("planning/planner.yaml"));
   s->json_path = f.Get("--json");
   s->episode_time_s = f.Number("--episode-time", 20.0, 0.1, 600.0);
+  s->timeout_s = f.Number("--timeout", 60.0, 0.1, 600.0);
   s->smoothing = f.Number("--smoothing", 0.6, 0.0, 0.99);
   try {
     s->mlp =
@@ -465,12 +469,13 @@ int Move(const std::vector<std::string>& args) {
   for (const auto& fl : filters) std::printf("  filter: %s\n", fl.c_str());
 
   // Run.
-  policy::TrackerRunner runner(setup.mlp, mission::TrackerRunnerConfigFor(
-                                              setup.params, setup.smoothing, setup.episode_time_s,
-                                              session.link->control_period_s()));
+  policy::TrackerRunner runner(
+      setup.mlp, mission::TrackerRunnerConfigFor(setup.params, setup.smoothing,
+                                                 setup.episode_time_s,
+                                                 session.link->control_period_s(), setup.timeout_s));
   const policy::TrackerRunner* runner_ptr = &runner;
   session.guarded->on_cycle = TrackerProgressPrinter(session.motion.get(), &runner_ptr);
-  std::printf("tracking (time limit %.1f s)\n", setup.episode_time_s);
+  std::printf("tracking (time limit %.1f s)\n", setup.timeout_s);
   std::fflush(stdout);
   const policy::TrackerTask task = mission::TrackerTaskFrom(wps);
   const mission::TrackerMotionResult r = mission::RunTracker(session.motion.get(), &runner, task);
@@ -781,7 +786,8 @@ int Tasks(const std::vector<std::string>& args) {
     // 2. Track (owner "rl_tracker"; the handoff confirms the positioner's terminal zero).
     policy::TrackerRunner runner(setup.mlp,
                                  mission::TrackerRunnerConfigFor(setup.params, setup.smoothing,
-                                                                 setup.episode_time_s, period));
+                                                                 setup.episode_time_s, period,
+                                                                 setup.timeout_s));
     const double pitch0 = s.bucket_pitch_rad;
     const int faults_before = session.motion->fault_count();
     const std::size_t handoffs_before = session.motion->handoffs().size();
@@ -839,6 +845,7 @@ int Tasks(const std::vector<std::string>& args) {
       .Str("policy", setup.policy_path)
       .Str("tasks_file", tasks_path)
       .Num("episode_time_s", setup.episode_time_s)
+      .Num("timeout_s", setup.timeout_s)
       .Num("position_tolerance_deg", Deg(tol_rad))
       .Int("tasks", all.tasks)
       .Int("ran", all.ran)

@@ -57,6 +57,10 @@ TrackerEnv::TrackerEnv(std::shared_ptr<const sim::SimWorld> world,
       obs_cfg_(mission::TrackerObsConfigFor(params)),
       filter_(mission::TrackerFilterConfigFor(params, cfg.action_smoothing)) {
   max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.sim.control_period_s)));
+  timeout_steps_ =
+      cfg_.timeout_s > 0
+          ? std::max(1, int(std::lround(cfg_.timeout_s / cfg_.sim.control_period_s)))
+          : max_steps_;
   dz_pos_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, true);
   dz_neg_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, false);
 }
@@ -214,7 +218,7 @@ double TrackerEnv::Step(const float* action) {
       (task_.points[last] - state_.tip_pos_m).norm(), v_norm);
   prev_action_ = a;
   ++steps_;
-  done_ = progress_.done() || steps_ >= max_steps_;
+  done_ = progress_.done() || steps_ >= timeout_steps_;
   MakeObservation();
   return terms_.total();
 }

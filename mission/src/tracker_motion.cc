@@ -34,8 +34,9 @@ policy::ActionFilterConfig TrackerFilterConfigFor(const hydraulics::MachineParam
 
 policy::TrackerRunnerConfig TrackerRunnerConfigFor(const hydraulics::MachineParams& p,
                                                    double smoothing, double episode_time_s,
-                                                   double control_period_s) {
+                                                   double control_period_s, double timeout_s) {
   policy::TrackerRunnerConfig c;
+  c.timeout_s = timeout_s;
   c.obs = TrackerObsConfigFor(p);
   c.filter = TrackerFilterConfigFor(p, smoothing);
   c.episode_time_s = episode_time_s;
@@ -75,7 +76,7 @@ TrackerMotionResult RunTracker(MotionInterface* motion, policy::TrackerRunner* r
   TrackerMotionResult out;
   TrackerStage stage{runner, &task, motion};
   const LoopRun r = RunOwnedLoop(motion, kTrackerOwner, core::CommandMode::kVelocity, &stage,
-                                 runner->max_steps() + 2, "the tracker did not finish");
+                                 runner->timeout_steps() + 2, "the tracker did not finish");
   core::MachineState s;
   motion->Read(&s);
   out.duration_s = r.duration_s;

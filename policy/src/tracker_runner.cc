@@ -15,7 +15,12 @@ TrackerRunner::TrackerRunner(const Mlp& policy, const TrackerRunnerConfig& confi
         " and " + std::to_string(kTrackerActDim));
   if (!(cfg_.control_period_s > 0) || !(cfg_.episode_time_s > 0))
     throw std::invalid_argument("tracker runner: control_period_s and episode_time_s must be > 0");
+  if (!(cfg_.timeout_s >= 0))
+    throw std::invalid_argument("tracker runner: timeout_s must be >= 0 (0: episode_time_s)");
   max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.control_period_s)));
+  timeout_steps_ = cfg_.timeout_s > 0
+                       ? std::max(1, int(std::lround(cfg_.timeout_s / cfg_.control_period_s)))
+                       : max_steps_;
 }
 
 void TrackerRunner::Start(const TrackerTask& task, const core::MachineState& state) {
@@ -40,7 +45,7 @@ core::Command TrackerRunner::Step(const core::MachineState& state) {
   if (!first_) progress_.Update(task_, state.tip_pos_m);
   first_ = false;
   final_distance_ = (task_.points.back() - state.tip_pos_m).norm();
-  if (progress_.done() || steps_ >= max_steps_) {
+  if (progress_.done() || steps_ >= timeout_steps_) {
     done_ = true;
     return zero;
   }

@@ -120,7 +120,7 @@ class TrackerCommandsTest : public ::testing::Test {
 TEST_F(TrackerCommandsTest, MoveRunsTheTrackerWithinLimitsAndReleasesWithAnAckedZero) {
   WritePolicy(Path("random.bin"), 0.5, 11);
   const ProcResult r = Deploy("move --policy " + Path("random.bin") +
-                              " --to 1.1 0.5 -0.9 --episode-time 2 --json " + Path("move.json"));
+                              " --to 1.1 0.5 -0.9 --episode-time 2 --timeout 2 --json " + Path("move.json"));
   const bool success = r.out.find("result: success") != std::string::npos;
   EXPECT_EQ(r.status, success ? 0 : 1) << r.out;
   // It ran to success or the time limit, never into a fault.
@@ -346,7 +346,7 @@ TEST_F(TrackerCommandsTest, TasksPositionsTheMachineAndReportsEachTask) {
   planning::SaveTaskFile(file, Path("two.yaml"));
   WritePolicy(Path("zero.bin"), 0.0, 1);  // holds still after positioning: truth is checkable
   const ProcResult r = Deploy("tasks --policy " + Path("zero.bin") + " --tasks " +
-                              Path("two.yaml") + " --episode-time 1 --json " + Path("t.json"));
+                              Path("two.yaml") + " --episode-time 1 --timeout 1 --json " + Path("t.json"));
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("port: " + pty_), std::string::npos) << r.out;
   EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(  N1     approach  FAILED  )"))) << r.out;

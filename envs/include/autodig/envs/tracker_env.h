@@ -143,6 +143,10 @@ struct TrackerEnvConfig {
   std::string machine = "machines/training.yaml";  // relative to assets/ unless absolute
   sim::SimConfig sim;
   double episode_time_s = 20.0;
+  // Time limit of an episode [s]; 0: episode_time_s (training). Evaluation protocols may run
+  // longer (the machine's catalogs allow 60 s of tracking); the episode-progress feature then
+  // stays at 1 after episode_time_s, as the runtime clamps it.
+  double timeout_s = 0.0;
   double action_smoothing = 0.6;
   RewardConfig reward;
   RandomizationConfig randomization;
@@ -152,6 +156,7 @@ struct TrackerEnvConfig {
     a->Visit("machine", &machine);
     a->Visit("sim", &sim);
     a->Visit("episode_time_s", &episode_time_s, 0.1, 600.0);
+    a->Visit("timeout_s", &timeout_s, 0.0, 600.0);
     a->Visit("action_smoothing", &action_smoothing, 0.01, 1.0);
     a->Visit("reward", &reward);
     a->Visit("randomization", &randomization);
@@ -225,7 +230,7 @@ class TrackerEnv {
   core::AxisArray prev_action_{};
   float obs_[policy::kTrackerObsDim] = {};
   RewardTerms terms_;
-  int steps_ = 0, max_steps_ = 400;
+  int steps_ = 0, max_steps_ = 400, timeout_steps_ = 400;
   bool done_ = false;
 };
 

@@ -18,11 +18,13 @@ policy::TrackerObsConfig TrackerObsConfigFor(const hydraulics::MachineParams& pa
 // Action filter of a machine: its command-direction speed limits and the smoothing weight.
 policy::ActionFilterConfig TrackerFilterConfigFor(const hydraulics::MachineParams& params,
                                                   double smoothing);
-// Both, plus the episode length and control period the policy was trained with.
+// Both, plus the episode length and control period the policy was trained with, and the
+// tracking time limit (0: the episode length).
 policy::TrackerRunnerConfig TrackerRunnerConfigFor(const hydraulics::MachineParams& params,
                                                    double smoothing = 0.6,
                                                    double episode_time_s = 20.0,
-                                                   double control_period_s = 0.05);
+                                                   double control_period_s = 0.05,
+                                                   double timeout_s = 0.0);
 
 // A planned three-point reference as the tracker's task.
 policy::TrackerTask TrackerTaskFrom(const planning::WaypointSet& waypoints);

@@ -12,7 +12,10 @@ namespace autodig::policy {
 struct TrackerRunnerConfig {
   TrackerObsConfig obs;
   ActionFilterConfig filter;
-  double episode_time_s = 20.0;    // the training episode length: progress and the time limit
+  double episode_time_s = 20.0;    // the training episode length: the progress feature
+  // Tracking time limit [s]; 0: episode_time_s. Longer limits (the machine's catalogs allow 60 s)
+  // run on with the episode-progress feature held at 1, as the runtime clamps it.
+  double timeout_s = 0.0;
   double control_period_s = 0.05;  // 20 Hz
 };
 
@@ -35,7 +38,9 @@ class TrackerRunner {
   bool timed_out() const { return done_ && !progress_.done() && !refused_; }
   bool observation_refused() const { return refused_; }
   int steps() const { return steps_; }
+  // Steps of the training episode (the progress feature's horizon) and of the time limit.
   int max_steps() const { return max_steps_; }
+  int timeout_steps() const { return timeout_steps_; }
   const TrackerTask& task() const { return task_; }
   const TrackerProgress& progress() const { return progress_; }
   // Distance from the tip to the final waypoint at the last Step [m].
@@ -51,7 +56,7 @@ class TrackerRunner {
   core::AxisArray prev_action_{0, 0, 0, 0};
   float obs_[kTrackerObsDim] = {};
   float action_[kTrackerActDim] = {};
-  int steps_ = 0, max_steps_ = 1;
+  int steps_ = 0, max_steps_ = 1, timeout_steps_ = 1;
   bool started_ = false, first_ = true, done_ = false, refused_ = false;
   double final_distance_ = 0;
 };
