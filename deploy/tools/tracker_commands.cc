@@ -35,8 +35,8 @@ namespace autodig::deploy::tools {
 
 const char* const kTrackerUsage =
     "  move --port DEV --policy CKPT --to X Y Z [--mode approach|transport] [--raw]\n"
-    "       [--machine FILE.yaml] [--planner FILE.yaml] [--episode-time S] [--timeout S]\n"
-    "       [--smoothing A] [--json FILE]\n"
+    "       [--machine FILE.yaml] [--policy-machine FILE.yaml] [--planner FILE.yaml]\n"
+    "       [--episode-time S] [--timeout S] [--smoothing A] [--json FILE]\n"
     "      Reads the machine state, plans the three-point reference from the current tooth tip\n"
     "      (approach: the planner's pre-dig goal of target X Y Z [m, machine frame], or the raw\n"
     "      point with --raw; transport: to X Y Z), runs the RL Tracker through the motion\n"
@@ -45,7 +45,9 @@ const char* const kTrackerUsage =
     "      time, terminal distance, pitch and the handoff times. --episode-time: the trained\n"
     "      episode (default 20 s; it sets the observation's episode-progress feature, so keep the\n"
     "      trained value). --timeout: the tracking time limit (default 60 s, the machine's\n"
-    "      catalogs; past the episode the progress feature stays at 1). --smoothing: the\n"
+    "      catalogs; past the episode the progress feature stays at 1). --policy-machine: the\n"
+    "      machine file the policy was trained on (default machines/training.yaml): its speed\n"
+    "      limits normalize the observation and scale the actions. --smoothing: the\n"
     "      action filter's weight (default 0.6, as trained). SIGINT/SIGTERM stop motion at once.\n"
     "      Exit 0 on success, 1 on failure or any fault (its reason is printed).\n"
     "\n"
@@ -139,8 +141,11 @@ class GuardedMachine : public core::Machine {
 
 // What both subcommands load before they touch the port (so that a bad file costs no motion).
 struct Setup {
-  std::string port, policy_path, machine_path, planner_path, json_path;
+  std::string port, policy_path, machine_path, policy_machine_path, planner_path, json_path;
   hydraulics::MachineParams params;
+  // The machine the policy was trained on: its speed limits normalize the observation and scale
+  // the action filter (the policy's contract), whatever machine runs it.
+  hydraulics::MachineParams policy_params;
   planning::PlannerConfig planner;
   policy::Mlp mlp;
   double episode_time_s = 20.0;
@@ -152,6 +157,7 @@ void CommonFlags(Flags* f) {
   f->Value("--port")
       .Value("--policy")
       .Value("--machine")
+      .Value("--policy-machine")
       .Value("--planner")
       .Value("--episode-time")
       .Value("--timeout")
@@ -166,6 +172,7 @@ bool LoadSetup(const Flags& f, const char* cmd, Setup* s) {
   s->port = f.Get("--port");
   s->policy_path = f.Get("--policy");
   s->machine_path = f.Get("--machine", core::AssetPath("machines/real.yaml"));
+  s->policy_machine_path = f.Get("--policy-machine", core::AssetPath("machines/training.yaml"));
   s->planner_path = f.Get("--planner", core::AssetPath("planning/planner.yaml"));
   s->json_path = f.Get("--json");
   s->episode_time_s = f.Number("--episode-time", 20.0, 0.1, 600.0);
@@ -181,6 +188,7 @@ bool LoadSetup(const Flags& f, const char* cmd, Setup* s) {
     return false;
   }
   s->params = hydraulics::LoadMachineParams(s->machine_path);
+  s->policy_params = hydraulics::LoadMachineParams(s->policy_machine_path);
   s->planner = planning::LoadPlannerConfig(s->planner_path);
   return true;
 }
@@ -470,7 +478,7 @@ int Move(const std::vector<std::string>& args) {
 
   // Run.
   policy::TrackerRunner runner(
-      setup.mlp, mission::TrackerRunnerConfigFor(setup.params, setup.smoothing,
+      setup.mlp, mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing,
                                                  setup.episode_time_s,
                                                  session.link->control_period_s(), setup.timeout_s));
   const policy::TrackerRunner* runner_ptr = &runner;
@@ -785,7 +793,7 @@ int Tasks(const std::vector<std::string>& args) {
 
     // 2. Track (owner "rl_tracker"; the handoff confirms the positioner's terminal zero).
     policy::TrackerRunner runner(setup.mlp,
-                                 mission::TrackerRunnerConfigFor(setup.params, setup.smoothing,
+                                 mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing,
                                                                  setup.episode_time_s, period,
                                                                  setup.timeout_s));
     const double pitch0 = s.bucket_pitch_rad;
