@@ -128,9 +128,19 @@ std::vector<Sample> Collect(const std::vector<const MachineLog*>& logs, int a,
   return out;
 }
 
-void Finish(AxisCalibration* cal, const std::vector<Sample>& used, const std::array<double, 3>& c) {
+// Samples used, residual RMS and maximum against `model_deg` (encoder [m] -> angle [deg]), and
+// the encoder range covered.
+template <class Model>
+void Finish(AxisCalibration* cal, const std::vector<Sample>& used, const Model& model_deg) {
   cal->used = int(used.size());
-  cal->rms_deg = Rms(used, c, &cal->max_abs_deg);
+  double ss = 0.0;
+  cal->max_abs_deg = 0.0;
+  for (const Sample& x : used) {
+    const double r = x.q_deg - model_deg(x.e_m);
+    ss += r * r;
+    cal->max_abs_deg = std::max(cal->max_abs_deg, std::abs(r));
+  }
+  cal->rms_deg = used.empty() ? 0.0 : std::sqrt(ss / double(used.size()));
   cal->encoder_min_m = 1e9;
   cal->encoder_max_m = -1e9;
   for (const Sample& s : used) {
@@ -165,7 +175,7 @@ CalibrationResult CalibrateLinkage(const std::vector<MachineLog>& logs, const Li
     std::array<double, 3> best = RobustFit(s, 1, o, &used);
     int degree = 1;
     double unused = 0.0;
-    double best_rms = Rms(used, best, &unused);
+    const double best_rms = Rms(used, best, &unused);
     double emin = 1e9, emax = -1e9;
     for (const Sample& x : used) {
       emin = std::min(emin, x.e_m);
@@ -189,7 +199,6 @@ CalibrationResult CalibrateLinkage(const std::vector<MachineLog>& logs, const Li
         used = std::move(used2);
         degree = 2;
         cal.degree_why = "the quadratic is monotonic over the stroke and has the lower RMS";
-        best_rms = Rms(used, best, &unused);
       }
     }
     map.coeffs = best;
@@ -197,7 +206,7 @@ CalibrationResult CalibrateLinkage(const std::vector<MachineLog>& logs, const Li
     cal.degree = degree;
     cal.coeffs = best;
     cal.rejected_glitch = int(s.size() - used.size());
-    Finish(&cal, used, best);
+    Finish(&cal, used, [&](double e) { return EvalDeg(best, e); });
   }
   if (std::string why = Linkage::Check(out.linkage); !why.empty())
     throw std::invalid_argument("calibrate: the fitted maps are not a valid linkage: " + why);
@@ -206,20 +215,7 @@ CalibrationResult CalibrateLinkage(const std::vector<MachineLog>& logs, const Li
   if (!by_axis[1].empty()) {
     const std::vector<Sample> s = Collect(by_axis[1], 1, nullptr, o, &st);
     const Linkage l(out.linkage);
-    double ss = 0.0;
-    for (const Sample& x : s) {
-      const double r = x.q_deg - core::RadToDeg(l.JointFromCylinder(core::kStick, x.e_m));
-      ss += r * r;
-      st.max_abs_deg = std::max(st.max_abs_deg, std::abs(r));
-    }
-    st.used = int(s.size());
-    st.rms_deg = s.empty() ? 0.0 : std::sqrt(ss / double(s.size()));
-    st.encoder_min_m = 1e9;
-    st.encoder_max_m = -1e9;
-    for (const Sample& x : s) {
-      st.encoder_min_m = std::min(st.encoder_min_m, x.e_m);
-      st.encoder_max_m = std::max(st.encoder_max_m, x.e_m);
-    }
+    Finish(&st, s, [&](double e) { return core::RadToDeg(l.JointFromCylinder(core::kStick, e)); });
   }
   return out;
 }
