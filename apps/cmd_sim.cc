@@ -83,7 +83,6 @@ std::vector<ScheduleRow> ReadSchedule(const std::string& path) {
   return rows;
 }
 
-
 // One recorded sample of a position trace (log or simulation): time [s], rate-frame positions.
 struct TraceSample {
   double t = 0;
@@ -197,8 +196,8 @@ int Sim(const std::vector<std::string>& argv) {
       throw std::invalid_argument("--replay starts from the log's positions; drop --initial");
     log = hydraulics::ReadMachineLog(args.Get("replay"));
     // The first row with the encoders up sets the start strokes and the replay's time zero.
-    const auto first = std::find_if(log.rows.begin(), log.rows.end(),
-                                    [](const auto& r) { return r.encoders_ok; });
+    const auto first =
+        std::find_if(log.rows.begin(), log.rows.end(), [](const auto& r) { return r.encoders_ok; });
     if (first == log.rows.end())
       throw std::runtime_error(args.Get("replay") + ": no row with the encoders up (rs485_ok)");
     t0 = first->time_s;
@@ -226,9 +225,9 @@ int Sim(const std::vector<std::string>& argv) {
   sim::SimMachine m(sim::SimWorld::Default(), params);
   // Reset clamps the strokes to the machine's (the sweeps ran past today's limits).
   m.Reset({init[0], init[1], init[2]}, init[3]);
-  const double duration = args.Has("duration")    ? args.GetDouble("duration")
-                          : replay ? rows.back().t + m.control_period_s()
-                                   : rows.back().t + 1.0;
+  const double duration = args.Has("duration") ? args.GetDouble("duration")
+                          : replay             ? rows.back().t + m.control_period_s()
+                                               : rows.back().t + 1.0;
   std::ostringstream out;
   out << "schema_version,control_seq,control_stamp_ms,command_rx_seq,command_action_boom,"
          "command_action_stick,command_action_bucket,command_action_swing,boom_pos_mm,stick_pos_mm,"
@@ -289,8 +288,8 @@ int Sim(const std::vector<std::string>& argv) {
 
   const SpeedTable table = CompareSpeeds(log, t0, trace, params, min_action, 0.5, 0.5);
   std::printf("replayed %s (%s, %zu rows) from strokes %.2f / %.2f / %.2f mm on %s\n",
-              log.path.c_str(), log.format.c_str(), log.rows.size(), 1e3 * init[0],
-              1e3 * init[1], 1e3 * init[2], args.Get("machine").c_str());
+              log.path.c_str(), log.format.c_str(), log.rows.size(), 1e3 * init[0], 1e3 * init[1],
+              1e3 * init[2], args.Get("machine").c_str());
   std::printf("mean speed at |action| >= %.2f, 0.5-s windows after 0.5 s of each hold:\n",
               min_action);
   std::printf("axis    dir motion       windows  sim [mm/s]  log [mm/s]  error\n");

@@ -420,9 +420,8 @@ int BenchSoil(const std::vector<std::string>& argv) {
       std::unique_ptr<mission::SetpointRoutine> fixed;
       std::unique_ptr<mission::WaypointFollower> follower;
       if (method == mission::DigMethod::kFixedDig) {
-        fixed = std::make_unique<mission::SetpointRoutine>(
-            mission::MakeFixedDig(s.cycle.fixed_dig, s.linkage,
-                                  planning::AxisLimitsFromParams(s.machine)));
+        fixed = std::make_unique<mission::SetpointRoutine>(mission::MakeFixedDig(
+            s.cycle.fixed_dig, s.linkage, planning::AxisLimitsFromParams(s.machine)));
         sim.machine().Activate(core::CommandMode::kVelocity);
       } else {
         const auto plan =

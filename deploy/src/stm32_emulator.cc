@@ -167,10 +167,9 @@ void Stm32Emulator::SampleEncoders(std::uint32_t now_ms) {
     const long long pulses = std::llround(position_[a] / res);
     sensors_.length_cmm[a] = std::int32_t(std::llround(double(pulses) * cmm_per_pulse));
     sensors_.speed_cmmps[a] =
-        have_sample_
-            ? std::int32_t(std::llround(double(pulses - last_pulses_[a]) * cmm_per_pulse * 1000.0 /
-                                        double(dt_ms)))
-            : 0;
+        have_sample_ ? std::int32_t(std::llround(double(pulses - last_pulses_[a]) * cmm_per_pulse *
+                                                 1000.0 / double(dt_ms)))
+                     : 0;
     last_pulses_[a] = pulses;
   }
   have_sample_ = true;

@@ -121,8 +121,7 @@ std::optional<FirmwareCommand> ParseCommandLikeFirmware(std::string_view frame_i
   } else if (SchemaIs(f, kVelocitySchema)) {
     c.mode = CommandMode::kVelocity;
     if (!ReadFloat(f, "\"boom_mps\"", &c.axis[0]) || !ReadFloat(f, "\"stick_mps\"", &c.axis[1]) ||
-        !ReadFloat(f, "\"bucket_mps\"", &c.axis[2]) ||
-        !ReadFloat(f, "\"swing_radps\"", &c.axis[3]))
+        !ReadFloat(f, "\"bucket_mps\"", &c.axis[2]) || !ReadFloat(f, "\"swing_radps\"", &c.axis[3]))
       return std::nullopt;
   } else {
     return std::nullopt;
@@ -294,8 +293,7 @@ void Stm32Firmware::ServoMap(const std::array<float, 4>& in) {
   for (std::size_t i = 0; i < 4; ++i) valve_[i] = a[i];
 }
 
-std::array<float, 4> Stm32Firmware::Limit(std::array<float, 4> v,
-                                          const FirmwareSensors& s) const {
+std::array<float, 4> Stm32Firmware::Limit(std::array<float, 4> v, const FirmwareSensors& s) const {
   // Firmware frame: positive boom/stick lengthen, positive bucket shortens, positive swing
   // increases the reported swing angle; so the "lengthening" command is v, v, -v.
   const float lengthening[3] = {v[0], v[1], -v[2]};
@@ -375,7 +373,8 @@ TelemetryRow Stm32Firmware::Telemetry(std::uint32_t now_ms, const FirmwareSensor
   r.command_received_stamp_ms = received_ms_;
   r.command_age_ms = received_ ? now_ms - received_ms_ : 0;
   if (valid && mode_ == 1)
-    for (std::size_t a = 0; a < 4; ++a) r.command_action[a] = ClampAxis(latest_.axis[a], p_.dead_zone);
+    for (std::size_t a = 0; a < 4; ++a)
+      r.command_action[a] = ClampAxis(latest_.axis[a], p_.dead_zone);
   for (std::size_t a = 0; a < 3; ++a) {
     r.pos_mm[a] = float(s.length_cmm[a]) / 100.0f;
     r.vel_mmps[a] = float(s.speed_cmmps[a]) / 100.0f;
@@ -386,8 +385,8 @@ TelemetryRow Stm32Firmware::Telemetry(std::uint32_t now_ms, const FirmwareSensor
   r.swing_angle_deg = s.yaw_deg;
   r.swing_vel_degps = s.yaw_rate_degps;
   if (valid && mode_ == 2) {
-    const core::AxisArray v_ref = FirmwareToWire(
-        CommandMode::kVelocity, {target_[0], target_[1], target_[2], target_[3]});
+    const core::AxisArray v_ref =
+        FirmwareToWire(CommandMode::kVelocity, {target_[0], target_[1], target_[2], target_[3]});
     for (std::size_t a = 0; a < 4; ++a) {
       r.v_ref[a] = float(v_ref[a]);
       r.pid_out[a] = valve_action_[a];
@@ -407,8 +406,8 @@ TelemetryRow Stm32Firmware::Telemetry(std::uint32_t now_ms, const FirmwareSensor
   r.rs485_ok = s.encoder_ok ? 1 : 0;
   r.dwj_ok = 1;
   r.imu_ok = s.imu_ok ? 1 : 0;
-  r.fault_flags = (s.encoder_ok ? 0u : 0x1u) | (s.imu_ok ? 0u : 0x4u) |
-                  (timed_out ? kFaultCommandTimeout : 0u);
+  r.fault_flags =
+      (s.encoder_ok ? 0u : 0x1u) | (s.imu_ok ? 0u : 0x4u) | (timed_out ? kFaultCommandTimeout : 0u);
   r.dropped_command_frames = dropped_frames_ + invalid_frames_;
   return r;
 }

@@ -125,7 +125,7 @@ int Check(const std::vector<std::string>& args) {
       "command_rx_seq %u, dropped_command_frames %u\n",
       r.control_mode, ModeText(r.control_mode), r.estop, r.fault_flags,
       (r.fault_flags & autodig::deploy::kFaultCommandTimeout) ? " (0x10: idle after a command)"
-                                                               : "",
+                                                              : "",
       r.command_timed_out, r.command_rx_seq, r.dropped_command_frames);
   autodig::core::MachineState s;
   if (m.Read(&s))

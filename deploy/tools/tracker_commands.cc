@@ -52,7 +52,8 @@ const char* const kTrackerUsage =
     "      Exit 0 on success, 1 on failure or any fault (its reason is printed).\n"
     "\n"
     "  tasks --port DEV --policy CKPT --tasks FILE.yaml [--only NAME,...] [--machine FILE.yaml]\n"
-    "        [--planner FILE.yaml] [--episode-time S] [--timeout S] [--smoothing A] [--position-tol DEG]\n"
+    "        [--planner FILE.yaml] [--episode-time S] [--timeout S] [--smoothing A] "
+    "[--position-tol DEG]\n"
     "        [--position-timeout S] [--json FILE]\n"
     "      The sim-to-real task protocol: for each task (e.g. assets/tasks/p01_p10.yaml) first\n"
     "      brings the machine to the task's initial joints (joint-space follower, owner\n"
@@ -478,9 +479,9 @@ int Move(const std::vector<std::string>& args) {
 
   // Run.
   policy::TrackerRunner runner(
-      setup.mlp, mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing,
-                                                 setup.episode_time_s,
-                                                 session.link->control_period_s(), setup.timeout_s));
+      setup.mlp,
+      mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing, setup.episode_time_s,
+                                      session.link->control_period_s(), setup.timeout_s));
   const policy::TrackerRunner* runner_ptr = &runner;
   session.guarded->on_cycle = TrackerProgressPrinter(session.motion.get(), &runner_ptr);
   std::printf("tracking (time limit %.1f s)\n", setup.timeout_s);
@@ -792,10 +793,9 @@ int Tasks(const std::vector<std::string>& args) {
     }
 
     // 2. Track (owner "rl_tracker"; the handoff confirms the positioner's terminal zero).
-    policy::TrackerRunner runner(setup.mlp,
-                                 mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing,
-                                                                 setup.episode_time_s, period,
-                                                                 setup.timeout_s));
+    policy::TrackerRunner runner(
+        setup.mlp, mission::TrackerRunnerConfigFor(setup.policy_params, setup.smoothing,
+                                                   setup.episode_time_s, period, setup.timeout_s));
     const double pitch0 = s.bucket_pitch_rad;
     const int faults_before = session.motion->fault_count();
     const std::size_t handoffs_before = session.motion->handoffs().size();

@@ -56,11 +56,10 @@ TrackerEnv::TrackerEnv(std::shared_ptr<const sim::SimWorld> world,
       machine_(std::make_unique<sim::SimMachine>(world, params, cfg.sim)),
       obs_cfg_(mission::TrackerObsConfigFor(params)),
       filter_(mission::TrackerFilterConfigFor(params, cfg.action_smoothing)) {
-  max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.sim.control_period_s)));
-  timeout_steps_ =
-      cfg_.timeout_s > 0
-          ? std::max(1, int(std::lround(cfg_.timeout_s / cfg_.sim.control_period_s)))
-          : max_steps_;
+  const policy::TrackerSteps steps =
+      policy::TrackerStepsFor(cfg_.episode_time_s, cfg_.timeout_s, cfg_.sim.control_period_s);
+  max_steps_ = steps.episode;
+  timeout_steps_ = steps.timeout;
   dz_pos_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, true);
   dz_neg_ = hydraulics::VelocityModeDeadZone(params.controller, params.hydraulics, false);
 }

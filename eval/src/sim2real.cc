@@ -53,7 +53,8 @@ std::vector<TaskOutcome> ParseTaskOutcomes(const std::string& text, const std::s
   }
   const YAML::Node results = root.IsMap() ? root["results"] : YAML::Node();
   if (!results || !results.IsSequence())
-    throw std::runtime_error(name + ": expected an object with a \"results\" array (the --json of "
+    throw std::runtime_error(name +
+                             ": expected an object with a \"results\" array (the --json of "
                              "`autodig eval tracker --tasks` or `autodig-deploy tasks`)");
   std::vector<TaskOutcome> out;
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -123,7 +124,8 @@ Sim2RealComparison CompareSim2Real(const std::vector<TaskOutcome>& a,
 std::string FormatSim2Real(const Sim2RealComparison& c) {
   std::string out;
   char b[256];
-  std::snprintf(b, sizeof b, "%-6s  %-24s  %-24s\n", "task", (c.label_a + ": done, time, dist").c_str(),
+  std::snprintf(b, sizeof b, "%-6s  %-24s  %-24s\n", "task",
+                (c.label_a + ": done, time, dist").c_str(),
                 (c.label_b + ": done, time, dist").c_str());
   out += b;
   auto cell = [](const TaskOutcome& o) {
@@ -138,7 +140,8 @@ std::string FormatSim2Real(const Sim2RealComparison& c) {
     out += b;
   }
   auto row = [&](const std::string& label, const DomainStats& s) {
-    std::snprintf(b, sizeof b, "%-6s  completed %2d/%-2d  duration %.3f +- %.3f s  terminal %.2f +- %.2f cm\n",
+    std::snprintf(b, sizeof b,
+                  "%-6s  completed %2d/%-2d  duration %.3f +- %.3f s  terminal %.2f +- %.2f cm\n",
                   label.c_str(), s.completed, s.tasks, s.time_mean_s, s.time_sd_s,
                   100 * s.error_mean_m, 100 * s.error_sd_m);
     out += b;
@@ -170,7 +173,8 @@ void Put(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.45,
 }
 
 // One panel: x = the two domains, y = value, a line per pair; failed tasks drawn hollow.
-void Panel(cv::Mat& img, cv::Rect r, const Sim2RealComparison& c, bool distance, double threshold_m) {
+void Panel(cv::Mat& img, cv::Rect r, const Sim2RealComparison& c, bool distance,
+           double threshold_m) {
   std::vector<double> vals;
   for (const auto& p : c.pairs)
     for (const TaskOutcome* o : {&p.a, &p.b}) {
@@ -186,7 +190,9 @@ void Panel(cv::Mat& img, cv::Rect r, const Sim2RealComparison& c, bool distance,
   const double pad = std::max(0.05 * (hi - lo), distance ? 0.2 : 0.05);
   lo -= pad;
   hi += pad;
-  auto py = [&](double v) { return int(std::lround(r.y + r.height - (v - lo) / (hi - lo) * r.height)); };
+  auto py = [&](double v) {
+    return int(std::lround(r.y + r.height - (v - lo) / (hi - lo) * r.height));
+  };
   const int x0 = r.x + r.width / 4, x1 = r.x + 3 * r.width / 4;
   cv::rectangle(img, r, kAxis, 1);
   const int ticks = 5;
@@ -199,7 +205,8 @@ void Panel(cv::Mat& img, cv::Rect r, const Sim2RealComparison& c, bool distance,
   }
   if (distance) {
     const int y = py(100 * threshold_m);
-    for (int x = r.x; x < r.x + r.width; x += 12) cv::line(img, {x, y}, {x + 6, y}, cv::Scalar(40, 40, 200), 2);
+    for (int x = r.x; x < r.x + r.width; x += 12)
+      cv::line(img, {x, y}, {x + 6, y}, cv::Scalar(40, 40, 200), 2);
     char t[48];
     std::snprintf(t, sizeof t, "%.0f-cm threshold", 100 * threshold_m);
     Put(img, t, {r.x + 6, y - 6}, 0.4, cv::Scalar(40, 40, 200));
@@ -237,7 +244,8 @@ void WriteSim2RealPng(const Sim2RealComparison& c, const std::string& path, doub
   Panel(img, cv::Rect(540, 80, 320, 380), c, true, threshold_m);
   std::vector<uchar> buf;
   if (!cv::imencode(".png", img, buf)) throw std::runtime_error(path + ": PNG encoding failed");
-  core::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+  core::WriteFileAtomic(path,
+                        std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
 }  // namespace autodig::eval

@@ -16,7 +16,6 @@ namespace {
 
 using core::Axis;
 
-
 // One hold of constant action: its action and the least-squares velocity (rate frame).
 struct Hold {
   double action = 0.0;

@@ -37,7 +37,9 @@ constexpr double kPolyMargin = 0.2;
 double PolyJoint(const PolyLinkageParams& p, double e) {
   return p.coeffs[0] + e * (p.coeffs[1] + e * p.coeffs[2]);
 }
-double PolySlope(const PolyLinkageParams& p, double e) { return p.coeffs[1] + 2.0 * p.coeffs[2] * e; }
+double PolySlope(const PolyLinkageParams& p, double e) {
+  return p.coeffs[1] + 2.0 * p.coeffs[2] * e;
+}
 
 // The root of c0 + c1 e + c2 e^2 = q on the branch whose slope has the sign of the map over its
 // stroke, in the form that stays exact as c2 -> 0; beyond the vertex, the vertex.
@@ -59,9 +61,9 @@ std::string CheckPoly(const PolyLinkageParams& p, const char* key) {
   const double s0 = PolySlope(p, e0), s1 = PolySlope(p, e1);
   // Slope in rad/m: at least 1 rad per metre (otherwise the sensor does not see the cylinder).
   if (!(std::abs(s0) >= 1.0 && std::abs(s1) >= 1.0 && (s0 > 0) == (s1 > 0)))
-    return k + ".coeffs: the map must be strictly monotonic from " + std::to_string(e0) +
-           " to " + std::to_string(e1) + " m (slope " + std::to_string(s0) + " .. " +
-           std::to_string(s1) + " rad/m)";
+    return k + ".coeffs: the map must be strictly monotonic from " + std::to_string(e0) + " to " +
+           std::to_string(e1) + " m (slope " + std::to_string(s0) + " .. " + std::to_string(s1) +
+           " rad/m)";
   return {};
 }
 

@@ -21,29 +21,71 @@ constexpr const char* kTelemetrySchema = "stm32_control_telemetry.v2";
 
 // STM32-LINK.md "Telemetry", in order.
 const std::vector<std::string>& TelemetryColumns() {
-  static const std::vector<std::string> cols = {
-      "schema_version", "control_seq", "control_stamp_ms", "sensor_seq", "sensor_stamp_ms",
-      "sensor_is_new", "command_rx_seq", "command_source_stamp_ms", "command_received_stamp_ms",
-      "command_age_ms", "command_action_boom", "command_action_stick", "command_action_bucket",
-      "command_action_swing", "boom_pos_mm", "stick_pos_mm", "bucket_pos_mm", "boom_vel_mmps",
-      "stick_vel_mmps", "bucket_vel_mmps", "boom_angle_deg", "arm_angle_deg", "bucket_angle_deg",
-      "swing_angle_deg", "swing_vel_degps", "boom_v_ref_mmps", "stick_v_ref_mmps",
-      "bucket_v_ref_mmps", "swing_v_ref_degps", "pid_out_boom", "pid_out_stick", "pid_out_bucket",
-      "pid_out_swing", "valve_boom_deg", "valve_stick_deg", "valve_bucket_deg", "swing_percent",
-      "pump_percent", "pwm_boom", "pwm_stick", "pwm_bucket", "pwm_swing", "pwm_pump",
-      "control_mode", "homing_complete", "command_valid", "command_timed_out", "control_enabled",
-      "estop", "limit_mask", "rs485_ok", "dwj_ok", "imu_ok", "fault_flags",
-      "dropped_command_frames"};
+  static const std::vector<std::string> cols = {"schema_version",
+                                                "control_seq",
+                                                "control_stamp_ms",
+                                                "sensor_seq",
+                                                "sensor_stamp_ms",
+                                                "sensor_is_new",
+                                                "command_rx_seq",
+                                                "command_source_stamp_ms",
+                                                "command_received_stamp_ms",
+                                                "command_age_ms",
+                                                "command_action_boom",
+                                                "command_action_stick",
+                                                "command_action_bucket",
+                                                "command_action_swing",
+                                                "boom_pos_mm",
+                                                "stick_pos_mm",
+                                                "bucket_pos_mm",
+                                                "boom_vel_mmps",
+                                                "stick_vel_mmps",
+                                                "bucket_vel_mmps",
+                                                "boom_angle_deg",
+                                                "arm_angle_deg",
+                                                "bucket_angle_deg",
+                                                "swing_angle_deg",
+                                                "swing_vel_degps",
+                                                "boom_v_ref_mmps",
+                                                "stick_v_ref_mmps",
+                                                "bucket_v_ref_mmps",
+                                                "swing_v_ref_degps",
+                                                "pid_out_boom",
+                                                "pid_out_stick",
+                                                "pid_out_bucket",
+                                                "pid_out_swing",
+                                                "valve_boom_deg",
+                                                "valve_stick_deg",
+                                                "valve_bucket_deg",
+                                                "swing_percent",
+                                                "pump_percent",
+                                                "pwm_boom",
+                                                "pwm_stick",
+                                                "pwm_bucket",
+                                                "pwm_swing",
+                                                "pwm_pump",
+                                                "control_mode",
+                                                "homing_complete",
+                                                "command_valid",
+                                                "command_timed_out",
+                                                "control_enabled",
+                                                "estop",
+                                                "limit_mask",
+                                                "rs485_ok",
+                                                "dwj_ok",
+                                                "imu_ok",
+                                                "fault_flags",
+                                                "dropped_command_frames"};
   return cols;
 }
 
 // data/real-machine/README.md, by position (used in errors when the header is field_N).
 const char* kSweepMeaning[kSweepColumns] = {
     "time since boot [ms]", "joystick X1 (swing)", "joystick X2 (bucket)", "joystick Y1 (stick)",
-    "joystick Y2 (boom)", "boom encoder [mm]", "stick encoder [mm]", "bucket encoder [mm]",
-    "boom speed [mm/s]", "stick speed [mm/s]", "bucket speed [mm/s]", "boom angle [deg]",
-    "stick angle [deg]", "bucket angle [deg]", "swing yaw [deg]", "swing rate [deg/s]",
-    "RS485 ok [0/1]", "ADC ok [0/1]", "IMU ok [0/1]"};
+    "joystick Y2 (boom)",   "boom encoder [mm]",   "stick encoder [mm]",   "bucket encoder [mm]",
+    "boom speed [mm/s]",    "stick speed [mm/s]",  "bucket speed [mm/s]",  "boom angle [deg]",
+    "stick angle [deg]",    "bucket angle [deg]",  "swing yaw [deg]",      "swing rate [deg/s]",
+    "RS485 ok [0/1]",       "ADC ok [0/1]",        "IMU ok [0/1]"};
 
 using csv::Fail;
 using csv::Trim;
@@ -126,8 +168,7 @@ class SweepParser {
 
  private:
   std::string Label(int i) const {
-    return header_[i] == kSweepMeaning[i] ? header_[i]
-                                          : header_[i] + " = " + kSweepMeaning[i];
+    return header_[i] == kSweepMeaning[i] ? header_[i] : header_[i] + " = " + kSweepMeaning[i];
   }
   std::string name_;
   std::vector<std::string> header_;
@@ -142,16 +183,16 @@ class TelemetryParser {
       const auto it = std::find(header_.begin(), header_.end(), c);
       return it == header_.end() ? -1 : int(it - header_.begin());
     };
-    const char* required[] = {"schema_version",   "control_stamp_ms",      "command_action_boom",
-                              "command_action_stick", "command_action_bucket",
-                              "command_action_swing", "boom_pos_mm",       "stick_pos_mm",
-                              "bucket_pos_mm",    "boom_vel_mmps",         "stick_vel_mmps",
-                              "bucket_vel_mmps",  "boom_angle_deg",        "arm_angle_deg",
-                              "bucket_angle_deg", "swing_angle_deg",       "swing_vel_degps"};
+    const char* required[] = {
+        "schema_version",       "control_stamp_ms",      "command_action_boom",
+        "command_action_stick", "command_action_bucket", "command_action_swing",
+        "boom_pos_mm",          "stick_pos_mm",          "bucket_pos_mm",
+        "boom_vel_mmps",        "stick_vel_mmps",        "bucket_vel_mmps",
+        "boom_angle_deg",       "arm_angle_deg",         "bucket_angle_deg",
+        "swing_angle_deg",      "swing_vel_degps"};
     for (const char* c : required) {
       const int i = find(c);
-      if (i < 0)
-        Fail(name_, line, c, "missing from the telemetry header (STM32-LINK.md names it)");
+      if (i < 0) Fail(name_, line, c, "missing from the telemetry header (STM32-LINK.md names it)");
       idx_[c] = i;
     }
     rs485_ = find("rs485_ok");
@@ -168,14 +209,14 @@ class TelemetryParser {
            "expected " + std::to_string(header_.size()) + " telemetry fields, got " +
                std::to_string(f.size()));
     if (f[I("schema_version")] != kTelemetrySchema)
-      Fail(name_, line, "schema_version",
-           std::string("expected '") + kTelemetrySchema + "', got '" + f[I("schema_version")] +
-               "'");
+      Fail(
+          name_, line, "schema_version",
+          std::string("expected '") + kTelemetrySchema + "', got '" + f[I("schema_version")] + "'");
     auto num = [&](const char* c) { return Number(f[I(c)], name_, line, c); };
     MachineLogRow r;
     r.time_s = 1e-3 * num("control_stamp_ms");
-    const char* action[4] = {"command_action_boom", "command_action_stick",
-                             "command_action_bucket", "command_action_swing"};
+    const char* action[4] = {"command_action_boom", "command_action_stick", "command_action_bucket",
+                             "command_action_swing"};
     const char* pos[3] = {"boom_pos_mm", "stick_pos_mm", "bucket_pos_mm"};
     const char* vel[3] = {"boom_vel_mmps", "stick_vel_mmps", "bucket_vel_mmps"};
     const char* ang[3] = {"boom_angle_deg", "arm_angle_deg", "bucket_angle_deg"};
@@ -242,8 +283,7 @@ MachineLog ParseMachineLog(const std::string& text, const std::string& name) {
         Fail(name, lineno, f[0],
              "expected a machine log: the 19-column sweep header (field_1..field_19, see "
              "data/real-machine/README.md) or the STM32 telemetry header / rows beginning with " +
-                 std::string(kTelemetrySchema) + ", got " + std::to_string(f.size()) +
-                 " columns");
+                 std::string(kTelemetrySchema) + ", got " + std::to_string(f.size()) + " columns");
       if (log.format == "sweep19") {
         const bool headerless = std::all_of(f.begin(), f.end(), IsNumber);
         std::vector<std::string> header(kSweepColumns);
@@ -253,8 +293,8 @@ MachineLog ParseMachineLog(const std::string& text, const std::string& name) {
         if (!headerless) continue;
       } else {
         const bool has_header = f[0] == "schema_version";
-        telemetry = std::make_unique<TelemetryParser>(
-            name, has_header ? f : TelemetryColumns(), lineno);
+        telemetry =
+            std::make_unique<TelemetryParser>(name, has_header ? f : TelemetryColumns(), lineno);
         if (has_header) continue;
       }
     }

@@ -42,7 +42,8 @@ PhaseRun RunDigPhase(MotionInterface* motion, DigMethod method, const DigCycleCo
     out.stages = dig.reports();
     out.ok = r.ok && !dig.failed();
     if (!r.ok) out.error = "fixed dig: " + r.error;
-    else if (dig.failed()) out.error = "fixed dig: " + TimeoutError(dig);
+    else if (dig.failed())
+      out.error = "fixed dig: " + TimeoutError(dig);
     return out;
   }
   const PlannedPath plan =

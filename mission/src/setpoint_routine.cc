@@ -99,7 +99,8 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
       all_complete = false;
       // Raising n shortens a cylinder (NormalizedPerMetre < 0; swing: raises the yaw); the
       // command's sign follows from the rate sign of its axis (positive bucket shortens).
-      const double rate_sign = (e > 0 ? 1.0 : -1.0) * (linkage_.NormalizedPerMetre(core::Axis(a)) > 0 ? 1.0 : -1.0);
+      const double rate_sign =
+          (e > 0 ? 1.0 : -1.0) * (linkage_.NormalizedPerMetre(core::Axis(a)) > 0 ? 1.0 : -1.0);
       const double dir = rate_sign * hydraulics::kCommandToRate[a];
       const double fraction = std::clamp(st.gain * std::abs(e), st.min_speed, st.max_speed);
       cmd.value[a] = dir * fraction * (dir > 0 ? limits_.speed_pos[a] : limits_.speed_neg[a]);
@@ -123,8 +124,8 @@ core::Command SetpointRoutine::Step(const core::MachineState& s) {
 std::string TimeoutError(const SetpointRoutine& routine) {
   const StageReport& r = routine.reports().back();
   char buf[160];
-  std::snprintf(buf, sizeof buf, "stage '%s' not complete after %.1f s (terminal)",
-                r.name.c_str(), r.duration_s);
+  std::snprintf(buf, sizeof buf, "stage '%s' not complete after %.1f s (terminal)", r.name.c_str(),
+                r.duration_s);
   return buf;
 }
 

@@ -48,7 +48,17 @@ double TrackerProgress::progress(const TrackerTask& task) const {
 
 namespace {
 inline double Clamp1(double x) { return std::clamp(x, -1.0, 1.0); }
+int Periods(double seconds, double period_s) {
+  return std::max(1, int(std::lround(seconds / period_s)));
+}
 }  // namespace
+
+TrackerSteps TrackerStepsFor(double episode_s, double timeout_s, double period_s) {
+  TrackerSteps s;
+  s.episode = Periods(episode_s, period_s);
+  s.timeout = timeout_s > 0 ? Periods(timeout_s, period_s) : s.episode;
+  return s;
+}
 
 bool BuildTrackerObservation(const TrackerObsConfig& cfg, const core::MachineState& s,
                              const TrackerTask& task, const TrackerProgress& progress,

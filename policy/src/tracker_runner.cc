@@ -17,10 +17,10 @@ TrackerRunner::TrackerRunner(const Mlp& policy, const TrackerRunnerConfig& confi
     throw std::invalid_argument("tracker runner: control_period_s and episode_time_s must be > 0");
   if (!(cfg_.timeout_s >= 0))
     throw std::invalid_argument("tracker runner: timeout_s must be >= 0 (0: episode_time_s)");
-  max_steps_ = std::max(1, int(std::lround(cfg_.episode_time_s / cfg_.control_period_s)));
-  timeout_steps_ = cfg_.timeout_s > 0
-                       ? std::max(1, int(std::lround(cfg_.timeout_s / cfg_.control_period_s)))
-                       : max_steps_;
+  const TrackerSteps steps =
+      TrackerStepsFor(cfg_.episode_time_s, cfg_.timeout_s, cfg_.control_period_s);
+  max_steps_ = steps.episode;
+  timeout_steps_ = steps.timeout;
 }
 
 void TrackerRunner::Start(const TrackerTask& task, const core::MachineState& state) {

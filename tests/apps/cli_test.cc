@@ -419,8 +419,8 @@ namespace {
 // measured 4.45 kg (reference) and 3.20 kg (Fixed Dig).
 TEST(CliSoilTest, DemoWeighsBothDigsAndTracesTheBucket) {
   TempDir dir;
-  const RunResult r = RunCli("soil demo --level-height 0.38 --json " + (dir / "demo.json") + " --trace " +
-                                 (dir / "trace.csv") + " --png " + (dir / "png"),
+  const RunResult r = RunCli("soil demo --level-height 0.38 --json " + (dir / "demo.json") +
+                                 " --trace " + (dir / "trace.csv") + " --png " + (dir / "png"),
                              dir);
   ASSERT_EQ(r.rc, 0) << r.all();
   const JsonValue j = ParseJson(Slurp(dir / "demo.json"));

@@ -110,13 +110,13 @@ TEST(FirmwareParser, AcceptsWhatTheRealParserAccepts) {
     float boom;
   };
   const std::vector<Case> ok = {
-      {kV + kAxes + "," + kTail + R"(,"extra":1})", 0.01f},               // extra key
-      {kV + kAxes + "," + kTail + "} trailing text", 0.01f},              // text after the object
-      {Velocity("+0.02"), 0.02f},                                         // leading '+'
-      {Velocity("0x1p-6"), 0.015625f},                                    // hex float
-      {Velocity("1e-3"), 0.001f},                                         // exponent
-      {Velocity(" 0.03 "), 0.03f},                                        // blanks around
-      {kV + kAxes + "," + kTail + R"(,"boom_mps":0.5})", 0.01f},          // first one wins
+      {kV + kAxes + "," + kTail + R"(,"extra":1})", 0.01f},       // extra key
+      {kV + kAxes + "," + kTail + "} trailing text", 0.01f},      // text after the object
+      {Velocity("+0.02"), 0.02f},                                 // leading '+'
+      {Velocity("0x1p-6"), 0.015625f},                            // hex float
+      {Velocity("1e-3"), 0.001f},                                 // exponent
+      {Velocity(" 0.03 "), 0.03f},                                // blanks around
+      {kV + kAxes + "," + kTail + R"(,"boom_mps":0.5})", 0.01f},  // first one wins
       {R"({"boom_mps":0.04,"schema_version":"stm32_velocity_command.v1","stick_mps":0,)"
        R"("bucket_mps":0,"swing_radps":0,"command_seq":1,"command_source_stamp_ms":0})",
        0.04f},  // any key order
@@ -133,13 +133,13 @@ TEST(FirmwareParser, RejectsWhatTheRealParserRejects) {
   const std::vector<std::string> bad = {
       "",
       "not json",
-      Velocity("1e999"),   // out of range
-      Velocity("1e-50"),   // underflow: strtof reports ERANGE
+      Velocity("1e999"),  // out of range
+      Velocity("1e-50"),  // underflow: strtof reports ERANGE
       Velocity("NaN"),
       Velocity("nan"),
       Velocity("inf"),
-      Velocity("0.1oops"),  // not followed by ',' or '}'
-      Velocity("\"0.1\""),  // a string
+      Velocity("0.1oops"),                      // not followed by ',' or '}'
+      Velocity("\"0.1\""),                      // a string
       kV + kAxes + "," + R"("command_seq":5)",  // missing field
       kV + R"("boom_mps":0.0,"stick_mps":0.0,"bucket_mps":0.0,)" + kTail + "}",  // no swing
       kV + R"("boom_mps":0.01,"stick_mps":0.0,"bucket_mps":0.0,"swing_radps":0.0,"command_seq":5)",
@@ -152,7 +152,8 @@ TEST(FirmwareParser, RejectsWhatTheRealParserRejects) {
   };
   for (const std::string& l : bad) EXPECT_FALSE(ParseCommandLikeFirmware(l)) << l;
   // A value truncated at the end of the frame (no terminator).
-  EXPECT_FALSE(ParseCommandLikeFirmware(kV + kAxes + R"(,"command_seq":5,"command_source_stamp_ms":7)"));
+  EXPECT_FALSE(
+      ParseCommandLikeFirmware(kV + kAxes + R"(,"command_seq":5,"command_source_stamp_ms":7)"));
 }
 
 TEST(FirmwareParser, ZeroClaims) {
@@ -186,7 +187,8 @@ std::string Cmd(CommandMode mode, core::AxisArray wire, std::uint32_t seq) {
 class FirmwareTest : public ::testing::Test {
  protected:
   FirmwareTest()
-      : fw_(FirmwareParamsFrom(hydraulics::LoadMachineParams(core::AssetPath("machines/real.yaml")))) {
+      : fw_(FirmwareParamsFrom(
+            hydraulics::LoadMachineParams(core::AssetPath("machines/real.yaml")))) {
     s_.length_cmm = {13500, 14000, 11000};
     s_.sensor_seq = 1;
   }
@@ -238,8 +240,8 @@ TEST_F(FirmwareTest, VelocityLoopSignsAndTelemetry) {
   EXPECT_NEAR(fw_.status(t_).target[0], -10.0, 1e-4);
   EXPECT_NEAR(r.v_ref[0], 10.0, 1e-4);  // printed as 1000 x the command (see the report)
   EXPECT_NEAR(r.pid_out[0], -0.363333, 1e-4);
-  EXPECT_LT(fw_.valve()[0], 0.0);              // the boom valve shortens
-  EXPECT_GE(r.valve_deg[0], 73.0 - 1e-3);      // its negative band
+  EXPECT_LT(fw_.valve()[0], 0.0);          // the boom valve shortens
+  EXPECT_GE(r.valve_deg[0], 73.0 - 1e-3);  // its negative band
   EXPECT_LE(r.valve_deg[0], 78.0 + 1e-3);
   EXPECT_EQ(r.pump_percent, -30.0);
   for (double a : r.command_action) EXPECT_EQ(a, 0.0);  // 0 in velocity mode

@@ -446,7 +446,9 @@ TEST_F(LinkTest, EachAxisMovesTheWayTheWireSignTableSaysInBothSchemas) {
       EXPECT_GT(moved * c.expected[a], a < 3 ? 0.5 : 1.0) << "moved " << moved;
       // The reported swing angle is the URDF joint: its increase turns the arm to the right,
       // i.e. the emulated machine's yaw (left positive) falls.
-      if (a == 3) EXPECT_LT(emu_->snapshot().position[core::kSwing], 0.0);
+      if (a == 3) {
+        EXPECT_LT(emu_->snapshot().position[core::kSwing], 0.0);
+      }
       for (int b = 0; b < 4; ++b)
         if (b != a) EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
     }

@@ -119,8 +119,9 @@ class TrackerCommandsTest : public ::testing::Test {
 
 TEST_F(TrackerCommandsTest, MoveRunsTheTrackerWithinLimitsAndReleasesWithAnAckedZero) {
   WritePolicy(Path("random.bin"), 0.5, 11);
-  const ProcResult r = Deploy("move --policy " + Path("random.bin") +
-                              " --to 1.1 0.5 -0.9 --episode-time 2 --timeout 2 --json " + Path("move.json"));
+  const ProcResult r =
+      Deploy("move --policy " + Path("random.bin") +
+             " --to 1.1 0.5 -0.9 --episode-time 2 --timeout 2 --json " + Path("move.json"));
   const bool success = r.out.find("result: success") != std::string::npos;
   EXPECT_EQ(r.status, success ? 0 : 1) << r.out;
   // It ran to success or the time limit, never into a fault.
@@ -345,8 +346,9 @@ TEST_F(TrackerCommandsTest, TasksPositionsTheMachineAndReportsEachTask) {
   const planning::TaskFile file = TwoTasks(l);
   planning::SaveTaskFile(file, Path("two.yaml"));
   WritePolicy(Path("zero.bin"), 0.0, 1);  // holds still after positioning: truth is checkable
-  const ProcResult r = Deploy("tasks --policy " + Path("zero.bin") + " --tasks " +
-                              Path("two.yaml") + " --episode-time 1 --timeout 1 --json " + Path("t.json"));
+  const ProcResult r =
+      Deploy("tasks --policy " + Path("zero.bin") + " --tasks " + Path("two.yaml") +
+             " --episode-time 1 --timeout 1 --json " + Path("t.json"));
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("port: " + pty_), std::string::npos) << r.out;
   EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(  N1     approach  FAILED  )"))) << r.out;
@@ -425,8 +427,10 @@ TEST_F(TrackerCommandsTest, TasksStartingAtANegativeSwingArePositioned) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       json, m,
-      std::regex(R"("positioned":true,"joint_error_rad":\[[^\]]*\],"position_error_max_deg":([0-9.e-]+))")))
-      << json << "\n" << r.out;
+      std::regex(
+          R"("positioned":true,"joint_error_rad":\[[^\]]*\],"position_error_max_deg":([0-9.e-]+))")))
+      << json << "\n"
+      << r.out;
   EXPECT_LE(std::stod(m[1]), 2.0) << m[0];
   const double yaw_deg = core::RadToDeg(emu_->snapshot().position[core::kSwing]);
   std::printf("negative-swing start: positioned at %.2f deg (target -45), error %s deg\n", yaw_deg,

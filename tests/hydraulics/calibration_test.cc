@@ -70,11 +70,11 @@ std::string SyntheticSweep(int axis, double c0_deg, double c1_deg_per_mm, int n,
     len[axis] = L;
     ang[axis] = c0_deg + c1_deg_per_mm * L;
     if (axis == 0) ang[0] = std::clamp(ang[0], 20.0, 90.0);
-    if (i % 97 == 13) ang[axis] = 0.0;                 // glitch: reads 0
-    if (i % 89 == 7) ang[axis] += 25.0;                // glitch: far off
+    if (i % 97 == 13) ang[axis] = 0.0;                      // glitch: reads 0
+    if (i % 89 == 7) ang[axis] += 25.0;                     // glitch: far off
     for (int rep = 0; rep < (i % 5 == 0 ? 2 : 1); ++rep) {  // repeated rows
-      o << 100 * i << ",0,0,0,0," << len[0] << "," << len[1] << "," << len[2] << ",0,0,0,"
-        << ang[0] << "," << ang[1] << "," << ang[2] << ",0,0,1,1,1\n";
+      o << 100 * i << ",0,0,0,0," << len[0] << "," << len[1] << "," << len[2] << ",0,0,0," << ang[0]
+        << "," << ang[1] << "," << ang[2] << ",0,0,1,1,1\n";
     }
   }
   return o.str();

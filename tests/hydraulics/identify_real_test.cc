@@ -52,7 +52,8 @@ TEST(IdentifyRealTest, SweepsGiveTheSpeedLimitsAndNoDeadZones) {
   const MachineParams m = ApplyIdentification(base, r);
   for (int a = 0; a < 3; ++a)
     for (bool pos : {true, false}) {
-      EXPECT_EQ(m.hydraulics.axis[a].dir(pos).dead_zone, base.hydraulics.axis[a].dir(pos).dead_zone);
+      EXPECT_EQ(m.hydraulics.axis[a].dir(pos).dead_zone,
+                base.hydraulics.axis[a].dir(pos).dead_zone);
       EXPECT_EQ(m.hydraulics.axis[a].dir(pos).speed_limit, r.fit[a][pos ? 0 : 1].speed_limit);
     }
   EXPECT_NE(FormatIdentifyResult(r).find("n/i"), std::string::npos);

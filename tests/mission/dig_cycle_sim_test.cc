@@ -106,17 +106,17 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg, bool cut = true) {
     EXPECT_LT(o.deepest_cut, 0.005);
     EXPECT_EQ(o.scale, 0.0);
   } else {
-  EXPECT_GT(o.scale, 0.0);
-  // The dig reshaped the pile where the bucket passed: a pit several cm deep in the bucket's
-  // vertical plane through the target (about the swing axis; Fixed Dig digs at its own
-  // absolute radius, ~0.3 m inside the target's), within half the bucket width of it.
-  EXPECT_GT(o.deepest_cut, 0.05);
-  const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
-  const double yaw_target = std::atan2(0.25 - axis.y(), 1.1 - axis.x());
-  const double r_cut = std::hypot(o.cut_x - axis.x(), o.cut_y - axis.y());
-  const double yaw_cut = std::atan2(o.cut_y - axis.y(), o.cut_x - axis.x());
-  EXPECT_LT(std::abs(yaw_cut - yaw_target) * r_cut, 0.125 + 0.025);
-  EXPECT_GT(r_cut, 0.6);
+    EXPECT_GT(o.scale, 0.0);
+    // The dig reshaped the pile where the bucket passed: a pit several cm deep in the bucket's
+    // vertical plane through the target (about the swing axis; Fixed Dig digs at its own
+    // absolute radius, ~0.3 m inside the target's), within half the bucket width of it.
+    EXPECT_GT(o.deepest_cut, 0.05);
+    const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
+    const double yaw_target = std::atan2(0.25 - axis.y(), 1.1 - axis.x());
+    const double r_cut = std::hypot(o.cut_x - axis.x(), o.cut_y - axis.y());
+    const double yaw_cut = std::atan2(o.cut_y - axis.y(), o.cut_x - axis.x());
+    EXPECT_LT(std::abs(yaw_cut - yaw_target) * r_cut, 0.125 + 0.025);
+    EXPECT_GT(r_cut, 0.6);
   }
   // Every phase change went through the motion interface as a handoff: the dig owner's claim
   // (the machine was inactive: no terminal zero), dig -> carry, carry -> dump, the dump's

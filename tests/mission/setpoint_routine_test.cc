@@ -138,8 +138,7 @@ TEST_F(FixedDigTest, AStageTimeoutIsTerminal) {
   SetpointRoutine dig = MakeFixedDig(Reachable(), linkage_, limits_);
   const RoutineRun run = RunRoutine(&m_, &dig);
   EXPECT_FALSE(run.ok);
-  EXPECT_NE(run.error.find("stage 'entry' not complete after 10.0 s (terminal)"),
-            std::string::npos)
+  EXPECT_NE(run.error.find("stage 'entry' not complete after 10.0 s (terminal)"), std::string::npos)
       << run.error;
   EXPECT_TRUE(dig.failed());
   EXPECT_TRUE(dig.done());

@@ -100,9 +100,10 @@ std::string EncodeCommand(const WireCommand& cmd);
 
 // Strict, canonical decode of one command line (tests, tools: what EncodeCommand writes, and
 // nothing else): a flat JSON object with exactly the keys of its schema. The STM32 itself is far
-// more lenient; its parser is ParseCommandLikeFirmware (stm32_firmware.h). Unknown schema, a missing, duplicate or extra key, a non-number, a non-finite
-// number, a sequence/stamp that is not an unsigned 32-bit integer, or trailing text give
-// nullopt and *error naming the key and what was expected.
+// more lenient; its parser is ParseCommandLikeFirmware (stm32_firmware.h). Unknown schema, a
+// missing, duplicate or extra key, a non-number, a non-finite number, a sequence/stamp that is not
+// an unsigned 32-bit integer, or trailing text give nullopt and *error naming the key and what was
+// expected.
 std::optional<WireCommand> ParseCommand(std::string_view line, std::string* error);
 
 // One telemetry row, every column of STM32-LINK.md in wire units. Integers are unsigned; floats

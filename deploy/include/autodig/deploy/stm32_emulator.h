@@ -80,7 +80,7 @@ class Stm32Emulator {
   struct Snapshot {
     core::AxisArray position{0, 0, 0, 0};  // encoder [m] (unquantized) and yaw [rad]
     core::AxisArray velocity{0, 0, 0, 0};  // rate frame
-    Stm32Firmware::Status firmware;         // at the last control period
+    Stm32Firmware::Status firmware;        // at the last control period
     std::uint32_t control_seq = 0;
     std::uint32_t commands_received = 0;  // frames that parsed
     std::uint32_t malformed_lines = 0;    // frames that did not parse

@@ -40,8 +40,8 @@ struct Sim2RealPair {
 
 struct Sim2RealComparison {
   std::string label_a = "sim", label_b = "real";
-  std::vector<Sim2RealPair> pairs;      // in A's task order
-  std::vector<std::string> unpaired;    // names present in only one domain
+  std::vector<Sim2RealPair> pairs;    // in A's task order
+  std::vector<std::string> unpaired;  // names present in only one domain
   DomainStats a, b;
   int both_completed = 0;
   // Mean of (B - A) over the pairs both completed.

@@ -39,21 +39,23 @@ struct CalibrationOptions {
 };
 
 struct AxisCalibration {
-  bool fitted = false;      // boom/bucket: a fit was made; stick: checked only
-  int degree = 0;           // polynomial degree used (0 for the stick)
-  std::string degree_why;   // why this degree
+  bool fitted = false;                    // boom/bucket: a fit was made; stick: checked only
+  int degree = 0;                         // polynomial degree used (0 for the stick)
+  std::string degree_why;                 // why this degree
   std::array<double, 3> coeffs{0, 0, 0};  // joint [rad] = c0 + c1 e + c2 e^2, e encoder [m]
-  int rows = 0;             // rows of the logs that sweep this axis
-  int used = 0;             // samples in the final fit / check
-  int rejected_sensor = 0;  // ok flag down or encoder 0
-  int rejected_clamped = 0; // potentiometer at a clamp (or 0)
-  int rejected_repeat = 0;  // exact repeat of the previous row
-  int rejected_glitch = 0;  // robust outliers
-  double rms_deg = 0.0;     // of the used samples
+  int rows = 0;                           // rows of the logs that sweep this axis
+  int used = 0;                           // samples in the final fit / check
+  int rejected_sensor = 0;                // ok flag down or encoder 0
+  int rejected_clamped = 0;               // potentiometer at a clamp (or 0)
+  int rejected_repeat = 0;                // exact repeat of the previous row
+  int rejected_glitch = 0;                // robust outliers
+  double rms_deg = 0.0;                   // of the used samples
   double max_abs_deg = 0.0;
   double encoder_min_m = 0.0, encoder_max_m = 0.0;  // of the used samples
-  std::vector<std::string> logs;  // the logs this axis was taken from
-  int rejected() const { return rejected_sensor + rejected_clamped + rejected_repeat + rejected_glitch; }
+  std::vector<std::string> logs;                    // the logs this axis was taken from
+  int rejected() const {
+    return rejected_sensor + rejected_clamped + rejected_repeat + rejected_glitch;
+  }
 };
 
 struct CalibrationResult {

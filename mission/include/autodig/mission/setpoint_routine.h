@@ -6,8 +6,8 @@
 // limit, in the direction that moves n toward the target; inactive axes receive zero. A stage
 // ends when every active axis is complete, followed by a zero hold. A stage that is not
 // complete within its timeout is a terminal failure: after its zero hold the routine stops
-// there and does not advance. Timing uses the machine's clock (MachineState::stamp_s), so the routine
-// behaves the same on the simulator and on the STM32 link.
+// there and does not advance. Timing uses the machine's clock (MachineState::stamp_s), so the
+// routine behaves the same on the simulator and on the STM32 link.
 #pragma once
 
 #include <limits>

@@ -76,6 +76,13 @@ struct TrackerObsConfig {
   double tube_norm_m = 0.04;                         // tube deviation d_path / 0.04
 };
 
+// Control periods of an episode and of its time limit: the episode's (at least 1) from
+// episode_s, the limit's from timeout_s, or the episode's when timeout_s is 0.
+struct TrackerSteps {
+  int episode = 1, timeout = 1;
+};
+TrackerSteps TrackerStepsFor(double episode_s, double timeout_s, double period_s);
+
 // Builds the 38-D observation into out[0..37]. Returns false (and leaves out untouched) if any
 // value would not be finite: the runtime refuses such an observation. Does not allocate.
 //  [0..5]  cylinder positions in [-1, 1], cylinder velocities / limit, clamped

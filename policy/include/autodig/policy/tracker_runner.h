@@ -12,7 +12,7 @@ namespace autodig::policy {
 struct TrackerRunnerConfig {
   TrackerObsConfig obs;
   ActionFilterConfig filter;
-  double episode_time_s = 20.0;    // the training episode length: the progress feature
+  double episode_time_s = 20.0;  // the training episode length: the progress feature
   // Tracking time limit [s]; 0: episode_time_s. Longer limits (the machine's catalogs allow 60 s)
   // run on with the episode-progress feature held at 1, as the runtime clamps it.
   double timeout_s = 0.0;
