@@ -449,8 +449,11 @@ TEST_F(LinkTest, EachAxisMovesTheWayTheWireSignTableSaysInBothSchemas) {
       if (a == 3) {
         EXPECT_LT(emu_->snapshot().position[core::kSwing], 0.0);
       }
-      for (int b = 0; b < 4; ++b)
-        if (b != a) EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
+      for (int b = 0; b < 4; ++b) {
+        if (b != a) {
+          EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
+        }
+      }
     }
   }
   // 1 s at boom_mps = +0.01: the boom cylinder shortens.
