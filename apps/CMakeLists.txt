@@ -11,7 +11,7 @@ if(AUTODIG_SIM)
   else()
     set(_act_sources act_skill.cc)
   endif()
-  add_executable(autodig main.cc tracker_setup.cc site.cc sim_site.cc ${_act_sources}
+  add_executable(autodig main.cc tracker_setup.cc seed_study.cc site.cc sim_site.cc ${_act_sources}
                  ${AUTODIG_CMD_SOURCES})
   if(TARGET autodig_act_training)
     target_compile_definitions(autodig PRIVATE AUTODIG_HAS_ACT=1)

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "autodig/core/files.h"
+#include "autodig/eval/tracker_protocols.h"
 #include "autodig/planning/dls.h"
 #include "autodig/planning/ik.h"
 #include "autodig/planning/task_file.h"
@@ -17,65 +18,9 @@
 namespace autodig::apps {
 namespace {
 
-struct EpisodeResult {
-  std::string name;
-  bool transport = false;
-  bool success = false;
-  double time_s = 0;            // tracking time (to completion, or the whole episode)
-  double terminal_error_m = 0;  // distance to the final waypoint at the end
-  double pitch_change_rad = 0;  // |pitch_end - pitch_start|
-};
-
-double Mean(const std::vector<double>& v) {
-  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-}
-double SampleSd(const std::vector<double>& v) {
-  if (v.size() < 2) return NAN;
-  const double m = Mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / (v.size() - 1));
-}
-
-// Runs the policy on one episode until completion or the time limit.
-EpisodeResult RunPolicyEpisode(envs::TrackerEnv& env, policy::Mlp& mlp,
-                               const envs::EpisodeSpec& spec, std::mt19937_64& rng) {
-  env.Reset(spec, rng);
-  const double pitch0 = env.state().bucket_pitch_rad;
-  float action[policy::kTrackerActDim];
-  while (!env.done()) {
-    mlp.Forward(env.observation(), action);
-    env.Step(action);
-  }
-  EpisodeResult r;
-  r.transport = spec.task.mode == policy::TaskMode::kTransport;
-  r.success = env.success();
-  r.time_s = env.steps() * env.machine().control_period_s();
-  r.terminal_error_m = (spec.task.points.back() - env.state().tip_pos_m).norm();
-  r.pitch_change_rad = std::abs(core::AngleDiff(env.state().bucket_pitch_rad, pitch0));
-  return r;
-}
-
-envs::EpisodeSpec SpecFromTask(const planning::WaypointTask& t, const planning::IkSolver& ik) {
-  envs::EpisodeSpec s;
-  if (t.initial_joints) {
-    s.q0 = *t.initial_joints;
-  } else {
-    planning::IkResult r = ik.Solve(t.initial_tip, t.initial_pitch);
-    if (!r.position_reachable)
-      throw std::runtime_error("task " + t.name + ": initial tip not reachable: " + r.reason);
-    s.q0 = r.q;
-  }
-  s.task.points = t.waypoints.points;
-  s.task.mode = t.waypoints.mode == planning::TaskMode::kTransport ? policy::TaskMode::kTransport
-                                                                   : policy::TaskMode::kApproach;
-  s.task.target_pitch_rad = t.waypoints.target_pitch;
-  s.task.intermediate_tol_m = t.waypoints.intermediate_tolerance_m;
-  s.task.endpoint_tol_m = t.waypoints.endpoint_tolerance_m;
-  s.payload_kg = s.task.mode == policy::TaskMode::kTransport ? 6.5 : 0.0;
-  s.randomize = false;
-  return s;
-}
+using eval::EpisodeResult;
+using eval::Mean;
+using eval::SampleSd;
 
 void PrintSummary(const char* label, const std::vector<EpisodeResult>& rs) {
   int n = 0, ok = 0;
@@ -111,34 +56,22 @@ int EvalTracker(const std::vector<std::string>& argv) {
   sim::InstallMujocoHandlers();
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
   TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
-  if (!args.Get("tasks").empty()) cfg.env.timeout_s = args.GetDouble("timeout");
-  const hydraulics::MachineParams machine = envs::LoadEnvMachine(cfg.env);
-  envs::TrackerEnv env(sim::SimWorld::Default(), machine, cfg.env);
-  std::mt19937_64 rng(std::uint64_t(args.GetInt("seed")));
   std::vector<EpisodeResult> results;
   if (!args.Get("tasks").empty()) {
-    planning::TaskFile tf = planning::LoadTaskFile(args.Get("tasks"));
-    hydraulics::Linkage linkage(machine.linkage);
-    planning::IkSolver ik(core::Kinematics::Default(), planning::BoundsFromLinkage(linkage, {}));
-    for (const auto& t : tf.tasks) {
-      EpisodeResult r = RunPolicyEpisode(env, mlp, SpecFromTask(t, ik), rng);
-      r.name = t.name;
-      std::printf("  %-6s %-9s %s  %5.2f s  %5.1f cm\n", t.name.c_str(),
+    const planning::TaskFile tf = planning::LoadTaskFile(args.Get("tasks"));
+    results = eval::RunTaskFile(cfg.env, mlp, tf, args.GetDouble("timeout"));
+    for (const auto& r : results)
+      std::printf("  %-6s %-9s %s  %5.2f s  %5.1f cm\n", r.name.c_str(),
                   r.transport ? "transport" : "approach", r.success ? "done  " : "FAILED", r.time_s,
                   100 * r.terminal_error_m);
-      results.push_back(r);
-    }
   } else {
-    const long long n = args.GetInt("episodes");
+    // Held-out tasks use the paper's task tolerances (intermediate 40 cm, endpoint 25 cm), or
+    // those of --config.
+    const int n = int(args.GetInt("episodes"));
     Progress progress("eval tracker", double(n));
-    for (long long i = 0; i < n; ++i) {
-      envs::EpisodeSpec spec = env.SampleEpisode(rng);
-      // Held-out tasks use the paper's task tolerances (intermediate 40 cm, endpoint 25 cm).
-      spec.task.intermediate_tol_m = cfg.env.tasks.intermediate_tol_m;
-      spec.task.endpoint_tol_m = cfg.env.tasks.endpoint_tol_m;
-      results.push_back(RunPolicyEpisode(env, mlp, spec, rng));
-      progress.Update(double(i + 1));
-    }
+    results = eval::RunHeldOut(cfg.env, mlp, n, std::uint64_t(args.GetInt("seed")),
+                               cfg.env.tasks.intermediate_tol_m, cfg.env.tasks.endpoint_tol_m,
+                               [&](int done) { progress.Update(double(done)); });
     progress.Finish();
   }
   std::vector<EpisodeResult> approach, transport;
@@ -191,50 +124,6 @@ int EvalTracker(const std::vector<std::string>& argv) {
 // ---------------------------------------------------------------------------------------------
 // Table II: five 10-cm moves at 45 deg upward from matched initial states.
 
-struct MotionTrial {
-  core::JointArray q0;
-  Eigen::Vector3d start, target;
-};
-
-std::vector<MotionTrial> MotionTrials(const hydraulics::Linkage& linkage) {
-  // Matched initial states spread over the digging region (empty bucket, approach-like pitch).
-  const core::JointArray q0s[5] = {{0.55, 1.75, 3.10, 0.0},
-                                   {0.40, 1.95, 3.00, 0.25},
-                                   {0.70, 1.55, 3.25, -0.25},
-                                   {0.50, 2.05, 2.85, 0.45},
-                                   {0.65, 1.65, 3.15, -0.45}};
-  const core::Kinematics& kin = core::Kinematics::Default();
-  std::vector<MotionTrial> out;
-  for (const auto& q : q0s) {
-    MotionTrial t;
-    t.q0 = q;
-    for (int a = 0; a < 3; ++a)
-      t.q0[a] = std::clamp(q[a], linkage.JointMin(core::Axis(a)), linkage.JointMax(core::Axis(a)));
-    t.start = kin.Tip(t.q0);
-    // 45 deg upward in the sagittal plane, radially outward from the swing axis.
-    Eigen::Vector3d radial = t.start - kin.swing_axis();
-    radial.z() = 0;
-    radial.normalize();
-    t.target = t.start + 0.10 * (std::cos(core::kPi / 4) * radial +
-                                 std::sin(core::kPi / 4) * Eigen::Vector3d::UnitZ());
-    out.push_back(t);
-  }
-  return out;
-}
-
-struct MotionSummary {
-  int successes = 0, trials = 0;
-  std::vector<double> times, errors_cm, pitch_deg;
-};
-
-void AddTrial(MotionSummary* s, bool ok, double time, double err_m, double dpitch) {
-  ++s->trials;
-  s->successes += ok;
-  if (ok) s->times.push_back(time);
-  s->errors_cm.push_back(100 * err_m);
-  s->pitch_deg.push_back(core::RadToDeg(dpitch));
-}
-
 int EvalMotion(const std::vector<std::string>& argv) {
   Args args("eval motion",
             "The paper's Table II protocol: RL Tracker vs the damped-least-squares controller,\n"
@@ -247,56 +136,11 @@ int EvalMotion(const std::vector<std::string>& argv) {
       .Opt("json", "", "write results as JSON");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
-  const double tol = args.GetDouble("tolerance"), timeout = args.GetDouble("timeout");
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
-  TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
-  cfg.env.timeout_s = timeout;  // the progress feature keeps the trained episode length
-  const hydraulics::MachineParams machine = envs::LoadEnvMachine(cfg.env);
-  hydraulics::Linkage linkage(machine.linkage);
-  const auto trials = MotionTrials(linkage);
-  std::mt19937_64 rng(1);
-
-  MotionSummary rl, dls;
-  envs::TrackerEnv env(sim::SimWorld::Default(), machine, cfg.env);
-  for (const auto& t : trials) {
-    envs::EpisodeSpec spec;
-    spec.q0 = t.q0;
-    spec.randomize = false;
-    spec.task.mode = policy::TaskMode::kApproach;
-    spec.task.target_pitch_rad = core::Kinematics::Default().Pitch(t.q0);  // initial pitch
-    spec.task.points = {t.start, 0.5 * (t.start + t.target), t.target};
-    spec.task.intermediate_tol_m = cfg.env.tasks.intermediate_tol_m;
-    spec.task.endpoint_tol_m = tol;
-    EpisodeResult r = RunPolicyEpisode(env, mlp, spec, rng);
-    AddTrial(&rl, r.success, r.time_s, r.terminal_error_m, r.pitch_change_rad);
-  }
-
-  sim::SimMachine m(sim::SimWorld::Default(), machine, cfg.env.sim);
-  planning::DlsController ctl(core::Kinematics::Default(), m.linkage(),
-                              planning::AxisLimitsFromParams(machine),
-                              planning::BoundsFromLinkage(m.linkage(), {}));
-  for (const auto& t : trials) {
-    m.ResetJoints(t.q0);
-    m.Activate(core::CommandMode::kVelocity);
-    core::MachineState s;
-    m.Read(&s);
-    const double pitch0 = s.bucket_pitch_rad;
-    const int max_cycles = int(timeout / m.control_period_s());
-    int c = 0;
-    bool ok = false;
-    for (; c < max_cycles; ++c) {
-      if ((s.tip_pos_m - t.target).norm() <= tol) {
-        ok = true;
-        break;
-      }
-      m.Write(ctl.Step(s, t.target, pitch0));
-      m.Cycle();
-      m.Read(&s);
-    }
-    AddTrial(&dls, ok, c * m.control_period_s(), (s.tip_pos_m - t.target).norm(),
-             std::abs(core::AngleDiff(s.bucket_pitch_rad, pitch0)));
-  }
-
+  const TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
+  const eval::MotionResult res =
+      eval::RunMotionProtocol(cfg.env, mlp, args.GetDouble("tolerance"), args.GetDouble("timeout"));
+  const eval::MotionSummary &rl = res.rl, &dls = res.dls;
   std::printf("\nEmpty-bucket 10-cm motion at 45 deg upward (Table II), %d trials per controller\n",
               rl.trials);
   std::printf("  %-30s %16s %16s %16s\n", "metric", "RL Tracker", "DLS", "paper RL / DLS");

@@ -53,6 +53,8 @@ void WriteMissionJson(const std::string& path, const mission::MissionReport& rep
         .Num("transport_final_m", r.transport_final_m)
         .Num("fill_after_dig_kg", r.fill_after_dig_kg)
         .Num("fill_before_dump_kg", r.fill_before_dump_kg)
+        .Num("scale_before_dump_kg", r.scale_before_dump_kg)
+        .Num("transport_loss_kg", r.TransportLossKg())
         .Num("payload_kg", r.payload_kg);
     j.BeginArray("handoffs");
     for (const auto& h : r.handoffs)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "autodig/core/files.h"
 #include "autodig/perception/machine_bodies.h"
@@ -193,18 +194,25 @@ mission::MissionReport SimSite::Run(mission::SchedulerConfig sc,
 void PrintMissionReport(const mission::MissionReport& rep, int scoops) {
   std::printf(
       "scoop  target (x, y, z) [m]        select  approach    dig  transport   dump   total  "
-      "payload\n");
+      "payload  dug  lost in transport\n");
+  std::vector<double> lost;
   for (const auto& r : rep.scoops) {
     std::printf(
-        "%5d  (%5.2f, %5.2f, %5.2f)  %6.1f s %7.1f s %5.1f s %8.1f s %5.1f s %6.1f s %6.2f kg%s\n",
+        "%5d  (%5.2f, %5.2f, %5.2f)  %6.1f s %7.1f s %5.1f s %8.1f s %5.1f s %6.1f s %6.2f kg "
+        "%5.2f %6.2f kg%s\n",
         r.index, r.target.x(), r.target.y(), r.target.z(), r.selection_s, r.approach_s, r.dig_s,
-        r.transport_s, r.dump_s, r.duration_s, r.payload_kg, r.ok ? "" : "  FAILED");
+        r.transport_s, r.dump_s, r.duration_s, r.payload_kg, r.fill_after_dig_kg,
+        r.TransportLossKg(), r.ok ? "" : "  FAILED");
+    if (r.ok && std::isfinite(r.TransportLossKg())) lost.push_back(r.TransportLossKg());
     if (!r.ok) std::printf("       %s\n", r.error.c_str());
   }
   const int done =
       int(std::count_if(rep.scoops.begin(), rep.scoops.end(), [](const auto& r) { return r.ok; }));
   std::printf("run: %d/%d scoops, %.2f kg in %.1f s (%.2f kg per completed scoop)\n", done, scoops,
               rep.total_kg, rep.duration_s, done ? rep.total_kg / done : 0.0);
+  if (!lost.empty())
+    std::printf("lost in transport (left the bucket, missed the truck): %.2f kg per scoop\n",
+                std::accumulate(lost.begin(), lost.end(), 0.0) / double(lost.size()));
   if (!rep.ok) std::printf("stopped: %s\n", rep.error.c_str());
   // Handoff times (terminal-zero ack to first-nonzero ack), by the modes they switch between.
   std::vector<double> t[2][2];  // [from velocity?][to velocity?]

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include "autodig/core/config.h"
@@ -70,11 +71,13 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   const core::Kinematics& kin = core::Kinematics::Default();
   const Eigen::Vector3d axis3 = kin.swing_axis();
   const Eigen::Vector2d axis_xy(axis3.x(), axis3.y());
-  auto random_q = [&](double yaw_center, double yaw_span) {
+  auto random_q = [&](double yaw_center, double yaw_span,
+                      double margin_fraction = std::numeric_limits<double>::quiet_NaN()) {
+    if (std::isnan(margin_fraction)) margin_fraction = t.joint_margin_fraction;
     core::JointArray q;
     for (int a = 0; a < 3; ++a) {
       const double lo = lk.JointMin(core::Axis(a)), hi = lk.JointMax(core::Axis(a)),
-                   m = t.joint_margin_fraction * (hi - lo);
+                   m = margin_fraction * (hi - lo);
       q[a] = Uniform(rng, lo + m, hi - m);
     }
     const double lim = lk.StrokeMax(kSwing) - 0.05;
@@ -90,17 +93,87 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
                                                                 : policy::TaskMode::kApproach;
   const bool transport = spec.task.mode == policy::TaskMode::kTransport;
   const double target_pitch =
-      core::DegToRad(transport ? t.transport_pitch_deg : t.approach_pitch_deg);
+      core::DegToRad(transport ? t.transport_pitch_deg
+                               : t.approach_pitch_deg + Uniform(rng, -t.approach_pitch_spread_deg,
+                                                                t.approach_pitch_spread_deg));
   spec.task.target_pitch_rad = core::WrapAngle(target_pitch);
   const double kind = Uniform(rng, 0, 1);
   const bool precise = kind < t.precise_probability;
   const bool long_move = !precise && kind < t.precise_probability + t.long_probability;
+  const bool site_leg = !precise && !long_move &&
+                        kind < t.precise_probability + t.long_probability + t.site_probability;
   const double dmin =
       precise ? t.precise_min_distance_m : (long_move ? t.long_min_distance_m : t.min_distance_m);
   const double dmax =
       precise ? t.precise_max_distance_m : (long_move ? t.long_max_distance_m : t.max_distance_m);
   const double yaw_span =
       core::DegToRad(long_move ? t.long_max_yaw_change_deg : t.max_yaw_change_deg);
+  const double tol_scale = Uniform(rng, t.tolerance_scale_min, 1.0);
+  auto finish = [&](const core::JointArray& q0, const Eigen::Vector3d& start,
+                    const Eigen::Vector3d& goal) {
+    planning::WaypointConfig wc;
+    planning::WaypointSet ws = transport ? planning::TransportWaypoints(start, goal, axis_xy, wc)
+                                         : planning::ApproachWaypoints(start, goal, axis_xy, wc);
+    spec.q0 = q0;
+    spec.task.points = ws.points;
+    if (spec.task.points.empty() || (spec.task.points.front() - start).norm() > 1e-9)
+      spec.task.points.insert(spec.task.points.begin(), start);
+    spec.task.intermediate_tol_m = tol_scale * t.intermediate_tol_m;
+    spec.task.endpoint_tol_m = precise ? t.precise_tol_m : tol_scale * t.endpoint_tol_m;
+    spec.payload_kg = transport ? Uniform(rng, t.payload_min_kg, t.payload_max_kg) : 0.0;
+    return spec;
+  };
+  if (site_leg) {
+    // The swing joint's sign: which way a positive joint angle turns the tip about the axis.
+    core::JointArray qs = random_q(0.0, 0.0);
+    auto azimuth = [&](const Eigen::Vector3d& p) {
+      return std::atan2(p.y() - axis3.y(), p.x() - axis3.x());
+    };
+    const double a0 = azimuth(kin.Tip(qs));
+    qs[kSwing] = 0.1;
+    const double swing_sign = core::AngleDiff(azimuth(kin.Tip(qs)), a0) > 0 ? 1.0 : -1.0;
+    const double swing_lim = lk.StrokeMax(kSwing) - 0.05;
+    const Eigen::Vector3d unload(t.unload_xyz_m[0], t.unload_xyz_m[1], t.unload_xyz_m[2]);
+    const double r_unload = (unload - axis3).head<2>().norm(), az_unload = azimuth(unload);
+    // Joints with the tip at the unloading end (within site_point_radius_m) or over the pile,
+    // and the bucket's pitch within `half` of `pitch` (any pitch when half >= pi).
+    auto place = [&](bool at_unload, double pitch, double half, core::JointArray* q) {
+      for (int attempt = 0; attempt < 20000; ++attempt) {
+        // The whole joint range: the unloading point needs the boom near its top.
+        *q = random_q(0.0, 0.0, 0.0);
+        if (std::abs(core::AngleDiff(kin.Pitch(*q), pitch)) > half) continue;
+        const Eigen::Vector3d tip0 = kin.Tip(*q);
+        const double r = (tip0 - axis3).head<2>().norm(), z = tip0.z();
+        double az;
+        if (at_unload) {
+          const double d = std::hypot(r - r_unload, z - unload.z());
+          if (d > t.site_point_radius_m) continue;
+          const double spread = std::sqrt(t.site_point_radius_m * t.site_point_radius_m - d * d);
+          az = az_unload + Uniform(rng, -spread, spread) / std::max(r, 0.1);
+        } else {
+          if (z < t.pile_z_m[0] || z > t.pile_z_m[1]) continue;
+          const double y = Uniform(rng, t.pile_y_m[0], t.pile_y_m[1]), dy = y - axis3.y();
+          if (std::abs(dy) > r) continue;
+          const double x = axis3.x() + std::sqrt(r * r - dy * dy);
+          if (x < t.pile_x_m[0] || x > t.pile_x_m[1]) continue;
+          az = std::atan2(dy, x - axis3.x());
+        }
+        (*q)[kSwing] = swing_sign * core::AngleDiff(az, azimuth(tip0));
+        if (std::abs((*q)[kSwing]) <= swing_lim) return true;
+      }
+      return false;
+    };
+    core::JointArray q0, q1;
+    const double any = core::kPi;
+    const double carry_min = core::DegToRad(t.site_carry_min_pitch_deg);
+    const bool ok =
+        transport
+            ? place(false, core::kPi, core::kPi - carry_min, &q0) && place(true, 0.0, any, &q1)
+            : place(true, 0.0, any, &q0) &&
+                  place(false, target_pitch, core::DegToRad(t.goal_pitch_spread_deg), &q1);
+    if (!ok) throw std::runtime_error("tracker env: could not sample a site task (check tasks:)");
+    return finish(q0, kin.Tip(q0), kin.Tip(q1));
+  }
   for (int attempt = 0; attempt < 10000; ++attempt) {
     core::JointArray q0 = random_q(0.0, core::DegToRad(105));
     const Eigen::Vector3d start = kin.Tip(q0);
@@ -119,17 +192,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     if (!tip_ok(goal)) continue;
     const double dist = (goal - start).norm();
     if (dist < dmin || dist > dmax) continue;
-    planning::WaypointConfig wc;
-    planning::WaypointSet ws = transport ? planning::TransportWaypoints(start, goal, axis_xy, wc)
-                                         : planning::ApproachWaypoints(start, goal, axis_xy, wc);
-    spec.q0 = q0;
-    spec.task.points = ws.points;
-    if (spec.task.points.empty() || (spec.task.points.front() - start).norm() > 1e-9)
-      spec.task.points.insert(spec.task.points.begin(), start);
-    spec.task.intermediate_tol_m = t.intermediate_tol_m;
-    spec.task.endpoint_tol_m = precise ? t.precise_tol_m : t.endpoint_tol_m;
-    spec.payload_kg = transport ? Uniform(rng, t.payload_min_kg, t.payload_max_kg) : 0.0;
-    return spec;
+    return finish(q0, start, goal);
   }
   throw std::runtime_error("tracker env: could not sample a task (check tasks: limits)");
 }

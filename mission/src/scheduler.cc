@@ -255,6 +255,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     }
 
     if (io.bucket_fill) r.fill_before_dump_kg = io.bucket_fill();
+    if (io.weigh) r.scale_before_dump_kg = io.weigh();
     stage(i, "dump");
     const PhaseRun dump = RunDumpPhase(motion_, cfg_.cycle, machine_);
     r.dump_s = dump.duration_s;

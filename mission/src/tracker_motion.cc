@@ -7,10 +7,10 @@ namespace autodig::mission {
 
 policy::TrackerObsConfig TrackerObsConfigFor(const hydraulics::MachineParams& p) {
   policy::TrackerObsConfig c;
-  c.stroke_min = {p.linkage.boom.stroke_min_m, p.linkage.stick.stroke_min_m,
-                  p.linkage.bucket.stroke_min_m};
-  c.stroke_max = {p.linkage.boom.stroke_max_m, p.linkage.stick.stroke_max_m,
-                  p.linkage.bucket.stroke_max_m};
+  for (int a = 0; a < 3; ++a) {
+    c.norm_lo[a] = p.linkage.normalized.lo_m[std::size_t(a)];
+    c.norm_hi[a] = p.linkage.normalized.hi_m[std::size_t(a)];
+  }
   for (std::size_t a = 0; a < core::kNumAxes; ++a) {
     const auto& ax = p.hydraulics.axis[a];
     // Rate frame: a positive rate is a positive command except for the bucket.

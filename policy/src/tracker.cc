@@ -67,12 +67,12 @@ bool BuildTrackerObservation(const TrackerObsConfig& cfg, const core::MachineSta
   double o[kTrackerObsDim];
   int k = 0;
   for (int a = 0; a < 3; ++a) {
-    const double span = cfg.stroke_max[a] - cfg.stroke_min[a];
-    o[k++] = Clamp1(2.0 * (s.cyl_pos_m[a] - cfg.stroke_min[a]) / span - 1.0);
+    const double span = cfg.norm_hi[a] - cfg.norm_lo[a];
+    o[k++] = Clamp1(1.0 - 2.0 * (s.cyl_pos_m[a] - cfg.norm_lo[a]) / span);
   }
   for (int a = 0; a < 3; ++a) {
-    const double v = s.cyl_vel_mps[a];
-    o[k++] = Clamp1(v / (v >= 0 ? cfg.rate_limit_pos[a] : cfg.rate_limit_neg[a]));
+    const double v = s.cyl_vel_mps[a];  // encoder rate, + lengthening
+    o[k++] = Clamp1(-v / (v >= 0 ? cfg.rate_limit_pos[a] : cfg.rate_limit_neg[a]));
   }
   o[k++] = std::sin(s.swing_rad);
   o[k++] = std::cos(s.swing_rad);

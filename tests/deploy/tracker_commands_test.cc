@@ -206,7 +206,7 @@ TEST_F(TrackerCommandsTest, BadPolicyFilesAreClearErrorsBeforeAnyMotion) {
                        ": observation contract mismatch: file has 'dig_obs.v1'"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("expected 'tracker_obs.v1'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected 'tracker_obs.v2'"), std::string::npos) << r.out;
 
   WritePolicy(Path("good.bin"), 0.5, 3);
   std::string bytes = ReadAll(Path("good.bin"));

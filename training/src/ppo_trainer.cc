@@ -373,12 +373,24 @@ struct PpoTrainer::Impl {
     }
     ls->gn += ClipGradNorm(grad.data(), grad.size(), cfg.max_grad_norm);
     adam.Step(theta.data(), grad.data(), theta.size());
+    CapLogStd();
     ls->pl += ps.surrogate;
     ls->vl += vl;
     ls->ent += ps.entropy;
     ls->kl += ps.approx_kl;
     ls->clip += ps.clip_fraction;
     ls->n += 1;
+  }
+
+  // Holds the log std at or below the schedule's bound for the steps collected so far.
+  void CapLogStd() {
+    if (!(cfg.log_std_final < cfg.log_std_init)) return;
+    const double f = std::clamp(double(steps) / double(cfg.total_steps), 0.0, 1.0);
+    const float cap = float(cfg.log_std_init + f * (cfg.log_std_final - cfg.log_std_init));
+    for (int j = 0; j < A; ++j) {
+      float& ls = theta[off_logstd + std::size_t(j)];
+      ls = std::min(ls, cap);
+    }
   }
 
   LearnStats Learn() {

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "autodig/core/files.h"
 
@@ -106,6 +108,52 @@ void WriteProgressCsv(const std::string& path, const std::vector<TrainProgress>&
   core::WriteFileAtomic(path, ProgressCsv(h));
 }
 
+std::vector<TrainProgress> ReadProgressCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty (expected a header)");
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ss(l);
+    std::string f;
+    while (std::getline(ss, f, ',')) out.push_back(f);
+    return out;
+  };
+  const std::vector<std::string> head = split(line);
+  auto col = [&](const char* name) {
+    for (std::size_t i = 0; i < head.size(); ++i)
+      if (head[i] == name) return int(i);
+    throw std::runtime_error(path + ": no column '" + name + "' in the header");
+  };
+  const int c_update = col("update"), c_steps = col("steps"), c_ret = col("mean_return"),
+            c_succ = col("success_rate"), c_elapsed = col("elapsed_s");
+  std::vector<TrainProgress> h;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split(line);
+    if (f.size() != head.size())
+      throw std::runtime_error(path + ":" + std::to_string(row) + ": expected " +
+                               std::to_string(head.size()) + " fields, got " +
+                               std::to_string(f.size()));
+    try {
+      TrainProgress p;
+      p.update = std::stoll(f[std::size_t(c_update)]);
+      p.steps = std::stoll(f[std::size_t(c_steps)]);
+      p.elapsed_s = std::stod(f[std::size_t(c_elapsed)]);
+      p.mean_return = std::stod(f[std::size_t(c_ret)]);
+      p.success_rate = std::stod(f[std::size_t(c_succ)]);
+      h.push_back(p);
+    } catch (const std::logic_error&) {
+      throw std::runtime_error(path + ":" + std::to_string(row) + ": expected numbers");
+    }
+  }
+  for (auto& p : h) p.total_steps = h.empty() ? 0 : h.back().steps;
+  return h;
+}
+
 namespace {
 
 // "Nice" tick step for a range (1, 2 or 5 × 10^k).
@@ -124,9 +172,12 @@ std::string TickLabel(double v, double step) {
   return Fmt("%.2f", v);
 }
 
+// One panel: the line ys(xs), and where band_lo/band_hi are given (same length as xs) a light
+// band between them drawn first (the seeds' range around their mean).
 void Panel(cv::Mat& img, cv::Rect area, const std::vector<double>& xs,
            const std::vector<double>& ys, const std::string& label, cv::Scalar color,
-           double fixed_lo, double fixed_hi, double x_max) {
+           double fixed_lo, double fixed_hi, double x_max, const std::vector<double>& band_lo = {},
+           const std::vector<double>& band_hi = {}) {
   const cv::Scalar kAxis(60, 60, 60), kGrid(225, 225, 225), kText(40, 40, 40);
   const int font = cv::FONT_HERSHEY_SIMPLEX;
   const int left = 70, right = 20, top = 30, bottom = 45;
@@ -135,11 +186,12 @@ void Panel(cv::Mat& img, cv::Rect area, const std::vector<double>& xs,
   if (!(hi > lo)) {
     lo = std::numeric_limits<double>::infinity();
     hi = -lo;
-    for (double y : ys)
-      if (std::isfinite(y)) {
-        lo = std::min(lo, y);
-        hi = std::max(hi, y);
-      }
+    for (const auto* v : {&ys, &band_lo, &band_hi})
+      for (double y : *v)
+        if (std::isfinite(y)) {
+          lo = std::min(lo, y);
+          hi = std::max(hi, y);
+        }
     if (!std::isfinite(lo)) lo = 0, hi = 1;
     if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
     const double pad = 0.05 * (hi - lo);
@@ -167,6 +219,18 @@ void Panel(cv::Mat& img, cv::Rect area, const std::vector<double>& xs,
     cv::Size sz = cv::getTextSize(t, font, 0.45, 1, &base);
     cv::putText(img, t, {px(x) - sz.width / 2, plot.y + plot.height + 20}, font, 0.45, kText, 1,
                 cv::LINE_AA);
+  }
+  if (band_lo.size() == xs.size() && band_hi.size() == xs.size() && xs.size() >= 2) {
+    std::vector<cv::Point> poly;
+    for (std::size_t i = 0; i < xs.size(); ++i)
+      if (std::isfinite(band_hi[i]))
+        poly.emplace_back(px(xs[i]), py(std::clamp(band_hi[i], lo, hi)));
+    for (std::size_t i = xs.size(); i-- > 0;)
+      if (std::isfinite(band_lo[i]))
+        poly.emplace_back(px(xs[i]), py(std::clamp(band_lo[i], lo, hi)));
+    const cv::Scalar light(255 - (255 - color[0]) / 4, 255 - (255 - color[1]) / 4,
+                           255 - (255 - color[2]) / 4);
+    if (poly.size() >= 3) cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, light);
   }
   cv::rectangle(img, plot, kAxis, 1);
   cv::putText(img, label, {plot.x, area.y + 20}, font, 0.55, kText, 1, cv::LINE_AA);
@@ -210,6 +274,56 @@ void WriteLearningCurvePng(const std::string& path, const std::vector<TrainProgr
         cv::Scalar(180, 100, 30), 0, 0, x_max);
   Panel(img, {0, 40 + ph, W, ph}, xs, succ, "success rate (last rollout)", cv::Scalar(40, 150, 40),
         0.0, 1.0, x_max);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw std::runtime_error(path + ": PNG encoding failed");
+  core::WriteFileAtomic(path,
+                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+void WriteSeedCurvesPng(const std::string& path,
+                        const std::vector<std::vector<TrainProgress>>& runs,
+                        const std::string& title) {
+  const int W = 900, H = 640;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::size_t n = std::numeric_limits<std::size_t>::max();
+  for (const auto& r : runs) n = std::min(n, r.size());
+  if (runs.empty()) n = 0;
+  std::vector<double> xs, ret[3], succ[3];  // mean, min, max over the runs
+  double x_max = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    double rs = 0, ss = 0, rlo = 1e300, rhi = -1e300, slo = 1e300, shi = -1e300;
+    int rn = 0, sn = 0;
+    for (const auto& r : runs) {
+      const TrainProgress& p = r[i];
+      x_max = std::max({x_max, double(p.steps), double(p.total_steps)});
+      if (std::isfinite(p.mean_return)) {
+        rs += p.mean_return, ++rn;
+        rlo = std::min(rlo, p.mean_return), rhi = std::max(rhi, p.mean_return);
+      }
+      if (std::isfinite(p.success_rate)) {
+        ss += p.success_rate, ++sn;
+        slo = std::min(slo, p.success_rate), shi = std::max(shi, p.success_rate);
+      }
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    xs.push_back(double(runs[0][i].steps));
+    ret[0].push_back(rn ? rs / rn : nan);
+    ret[1].push_back(rn ? rlo : nan);
+    ret[2].push_back(rn ? rhi : nan);
+    succ[0].push_back(sn ? ss / sn : nan);
+    succ[1].push_back(sn ? slo : nan);
+    succ[2].push_back(sn ? shi : nan);
+  }
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, title, {20, 30}, font, 0.7, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
+  cv::putText(img, "env steps", {W / 2 - 40, H - 8}, font, 0.5, cv::Scalar(40, 40, 40), 1,
+              cv::LINE_AA);
+  const int ph = (H - 60) / 2;
+  Panel(img, {0, 40, W, ph}, xs, ret[0],
+        "mean episode return: mean of " + std::to_string(runs.size()) + " seeds, band min-max",
+        cv::Scalar(180, 100, 30), 0, 0, x_max, ret[1], ret[2]);
+  Panel(img, {0, 40 + ph, W, ph}, xs, succ[0], "success rate (last rollout): mean, band min-max",
+        cv::Scalar(40, 150, 40), 0.0, 1.0, x_max, succ[1], succ[2]);
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) throw std::runtime_error(path + ": PNG encoding failed");
   core::WriteFileAtomic(path,

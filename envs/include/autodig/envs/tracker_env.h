@@ -7,6 +7,7 @@
 // settings (RewardConfig). Ends on completion (success) or at the time limit (truncated).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -85,7 +86,11 @@ struct TaskSamplerConfig {
   double transport_probability = 0.5;
   double approach_pitch_deg = 70.0;
   double transport_pitch_deg = 180.0;
-  // Goal pitch drawn within +- this of the target pitch (keeps goals orientable).
+  // An approach's target pitch is drawn within +- this of approach_pitch_deg, so the policy
+  // holds whatever pitch a task asks for (Table II keeps the initial pitch); transport keeps
+  // transport_pitch_deg, the retaining pose.
+  double approach_pitch_spread_deg = 30.0;
+  // Goal pitch drawn within +- this of the task's target pitch (keeps goals orientable).
   double goal_pitch_spread_deg = 20.0;
   double min_distance_m = 0.30;
   double max_distance_m = 0.9;
@@ -99,6 +104,9 @@ struct TaskSamplerConfig {
   double payload_max_kg = 8.0;
   double intermediate_tol_m = 0.40;
   double endpoint_tol_m = 0.25;
+  // Both tolerances are scaled per episode by U(tolerance_scale_min, 1): a tracker trained only
+  // at 40 cm cuts corners it must not cut when a task asks for 10 cm.
+  double tolerance_scale_min = 0.25;
   // A share of episodes are short local moves that ask for a precise stop (the 2-cm
   // local-motion protocol of Table II).
   double precise_probability = 0.45;
@@ -111,11 +119,27 @@ struct TaskSamplerConfig {
   double long_min_distance_m = 0.9;
   double long_max_distance_m = 2.3;
   double long_max_yaw_change_deg = 170.0;
+  // A share of episodes are the mission's own legs: loaded transport from a curled post-dig
+  // pose over the pile to the unloading point, and the empty approach back from the unloading
+  // point to a pre-dig pose over the pile (P01-P10 are such tasks). The unloading end lies
+  // within site_point_radius_m of unload_xyz_m; the pile end in the box below. Off by default:
+  // measured on seeds 1 and 3 at 0.2, Table II fell from 5/5 and 5/5 to 3/5 and 1/5 while
+  // P01-P10 stayed 10/10 without them.
+  double site_probability = 0.0;
+  std::array<double, 3> unload_xyz_m{-0.2, -0.9, 0.1};
+  double site_point_radius_m = 0.08;
+  std::array<double, 2> pile_x_m{0.85, 1.5};
+  std::array<double, 2> pile_y_m{-0.7, 1.2};
+  std::array<double, 2> pile_z_m{-0.45, -0.1};
+  // Pitch of the post-dig start of a site transport at least this (the dig ends curled; over
+  // the pile the real linkage curls to about 115-135 deg at most).
+  double site_carry_min_pitch_deg = 110.0;
   template <class A>
   void Serialize(A* a) {
     a->Visit("transport_probability", &transport_probability, 0.0, 1.0);
     a->Visit("approach_pitch_deg", &approach_pitch_deg, -180.0, 180.0);
     a->Visit("transport_pitch_deg", &transport_pitch_deg, -180.0, 180.0);
+    a->Visit("approach_pitch_spread_deg", &approach_pitch_spread_deg, 0.0, 180.0);
     a->Visit("goal_pitch_spread_deg", &goal_pitch_spread_deg, 0.0, 180.0);
     a->Visit("min_distance_m", &min_distance_m, 0.0, 3.0);
     a->Visit("max_distance_m", &max_distance_m, 0.01, 3.0);
@@ -128,6 +152,7 @@ struct TaskSamplerConfig {
     a->Visit("payload_max_kg", &payload_max_kg, 0.0, 20.0);
     a->Visit("intermediate_tol_m", &intermediate_tol_m, 0.001, 2.0);
     a->Visit("endpoint_tol_m", &endpoint_tol_m, 0.001, 2.0);
+    a->Visit("tolerance_scale_min", &tolerance_scale_min, 0.01, 1.0);
     a->Visit("precise_probability", &precise_probability, 0.0, 1.0);
     a->Visit("precise_tol_m", &precise_tol_m, 0.001, 1.0);
     a->Visit("precise_min_distance_m", &precise_min_distance_m, 0.0, 3.0);
@@ -136,6 +161,13 @@ struct TaskSamplerConfig {
     a->Visit("long_min_distance_m", &long_min_distance_m, 0.0, 5.0);
     a->Visit("long_max_distance_m", &long_max_distance_m, 0.01, 5.0);
     a->Visit("long_max_yaw_change_deg", &long_max_yaw_change_deg, 0.0, 220.0);
+    a->Visit("site_probability", &site_probability, 0.0, 1.0);
+    a->Visit("unload_xyz_m", &unload_xyz_m, -5.0, 5.0);
+    a->Visit("site_point_radius_m", &site_point_radius_m, 0.0, 1.0);
+    a->Visit("pile_x_m", &pile_x_m, -5.0, 5.0);
+    a->Visit("pile_y_m", &pile_y_m, -5.0, 5.0);
+    a->Visit("pile_z_m", &pile_z_m, -5.0, 5.0);
+    a->Visit("site_carry_min_pitch_deg", &site_carry_min_pitch_deg, -360.0, 360.0);
   }
 };
 

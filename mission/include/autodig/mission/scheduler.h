@@ -91,6 +91,13 @@ struct ScoopReport {
   // Soil in the bucket after the dig and before the dump [kg] (NaN without io.bucket_fill).
   double fill_after_dig_kg = std::numeric_limits<double>::quiet_NaN();
   double fill_before_dump_kg = std::numeric_limits<double>::quiet_NaN();
+  // The scale before the dump [kg]: what fell from the bucket into the truck on the way.
+  double scale_before_dump_kg = 0;
+  // Soil that left the bucket during transport and missed the truck [kg] (NaN without
+  // io.bucket_fill): fill after the dig - fill before the dump - scale before the dump.
+  double TransportLossKg() const {
+    return fill_after_dig_kg - fill_before_dump_kg - scale_before_dump_kg;
+  }
   std::vector<HandoffReport> handoffs;
   std::vector<StageReport> dig_stages;  // Fixed Dig's stages (timeouts show here)
 };

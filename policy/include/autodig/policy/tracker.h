@@ -16,7 +16,10 @@ namespace autodig::policy {
 inline constexpr int kTrackerObsDim = 38;
 inline constexpr int kTrackerActDim = 4;
 // Names the observation layout below; checkpoints carry it and loaders check it.
-inline constexpr const char* kTrackerObsContract = "tracker_obs.v1";
+// v2: cylinder positions and velocities in the machine runtime's normalized units (+1 at the
+// short end), as MACHINE-FACTS "The tracker's 38-D observation" describes; v1 (+1 at the long
+// end, over the firmware strokes) is refused.
+inline constexpr const char* kTrackerObsContract = "tracker_obs.v2";
 
 enum class TaskMode : std::uint8_t { kApproach = 0, kTransport = 1 };
 
@@ -62,9 +65,10 @@ double DistanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 // Normalization of the observation (MACHINE-FACTS "The tracker's 38-D observation").
 struct TrackerObsConfig {
-  // Cylinder encoder strokes [m] (boom, stick, bucket).
-  core::CylArray stroke_min{0.080, 0.060, 0.060};
-  core::CylArray stroke_max{0.190, 0.220, 0.160};
+  // The runtime's normalized-unit ends [m] (boom, stick, bucket): n = 1 - 2 (L - lo)/(hi - lo),
+  // +1 at lo, the short end (hydraulics::NormalizedUnitsParams).
+  core::CylArray norm_lo{0.070, 0.060, 0.060};
+  core::CylArray norm_hi{0.190, 0.210, 0.170};
   // Speed limits per axis in the RATE frame (encoder m/s, yaw rad/s) for positive and
   // negative rates: velocities are divided by the limit of their direction.
   core::AxisArray rate_limit_pos{0.0185, 0.0357, 0.0342, 0.35};
@@ -85,7 +89,8 @@ TrackerSteps TrackerStepsFor(double episode_s, double timeout_s, double period_s
 
 // Builds the 38-D observation into out[0..37]. Returns false (and leaves out untouched) if any
 // value would not be finite: the runtime refuses such an observation. Does not allocate.
-//  [0..5]  cylinder positions in [-1, 1], cylinder velocities / limit, clamped
+//  [0..5]  cylinder positions n in [-1, 1] (+1 at the short end), cylinder velocities over
+//          the limit of their direction with the sign of n (+ shortening), clamped
 //  [6..8]  sin(yaw), cos(yaw), yaw rate / limit
 //  [9..14] tip / position_norm, tip velocity / velocity_scale
 //  [15..23] errors (w - tip)/position_norm to the tracked, the next, and the final waypoint

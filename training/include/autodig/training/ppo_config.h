@@ -33,6 +33,11 @@ struct PpoConfig {
   double max_grad_norm = 0.5;
   // Initial state-independent log standard deviation of the Gaussian, normalized action units.
   double log_std_init = -0.5;
+  // Ceiling on the log standard deviation at the end of training: after every update the
+  // log std is held at or below a bound that falls linearly from log_std_init to this value
+  // over total_steps (the policy may learn to be more certain than the bound). Equal to
+  // log_std_init: no schedule.
+  double log_std_final = -0.5;
   double adam_beta1 = 0.9;
   double adam_beta2 = 0.999;
   double adam_eps = 1e-5;
@@ -64,6 +69,7 @@ struct PpoConfig {
     a->Visit("vf_coef", &vf_coef, 0.0, 100.0);
     a->Visit("max_grad_norm", &max_grad_norm, 0.0, 1e6);
     a->Visit("log_std_init", &log_std_init, -10.0, 2.0);
+    a->Visit("log_std_final", &log_std_final, -10.0, 2.0);
     a->Visit("adam_beta1", &adam_beta1, 0.0, 0.999999);
     a->Visit("adam_beta2", &adam_beta2, 0.0, 0.999999999);
     a->Visit("adam_eps", &adam_eps, 1e-12, 1.0);

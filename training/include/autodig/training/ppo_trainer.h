@@ -49,7 +49,7 @@ struct TrainOptions {
   int checkpoint_every = 20;
   int plot_every = 5;
   // Observation contract stamped into exported policies.
-  std::string contract_name = "tracker_obs.v1";
+  std::string contract_name = "tracker_obs.v2";
   // Called after every update (e.g. a ProgressPrinter).
   std::function<void(const TrainProgress&)> on_progress;
 };

@@ -36,9 +36,18 @@ std::string FormatProgress(const TrainProgress& p);
 // Header plus one row per update.
 std::string ProgressCsv(const std::vector<TrainProgress>& history);
 void WriteProgressCsv(const std::string& path, const std::vector<TrainProgress>& history);
+// Reads a progress.csv back (update, steps, elapsed, return, success); throws naming the file
+// and row for anything malformed.
+std::vector<TrainProgress> ReadProgressCsv(const std::string& path);
 
 // Two panels (mean episode return, success rate) against env steps, written atomically.
 void WriteLearningCurvePng(const std::string& path, const std::vector<TrainProgress>& history,
                            const std::string& title = "PPO learning curve");
+
+// The same two panels for several runs (a seed study): the mean over the runs at each update,
+// with a band from the lowest to the highest run.
+void WriteSeedCurvesPng(const std::string& path,
+                        const std::vector<std::vector<TrainProgress>>& runs,
+                        const std::string& title = "PPO learning curves");
 
 }  // namespace autodig::training
