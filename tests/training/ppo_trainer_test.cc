@@ -176,6 +176,98 @@ TEST(PpoTrainerTest, PaperSizedExportMatchesTrainer) {
   EXPECT_LT(worst, 1e-5);
 }
 
+// One env replaying a fixed five-step script: observation x_t before step t, reward r_t, and
+// at t = 1 a termination, at t = 3 a truncation (final observation 4.0), each followed by a
+// new episode. The actions do not matter.
+class ScriptedEnv : public VecEnv {
+ public:
+  static constexpr int kSteps = 5;
+  int num_envs() const override { return 1; }
+  int obs_dim() const override { return 1; }
+  int act_dim() const override { return 1; }
+  void Reset(std::uint64_t) override {
+    t_ = 0;
+    obs_ = kObs[0];
+  }
+  const float* observations() const override { return &obs_; }
+  void Step(const float*) override {
+    rew_ = kRew[t_];
+    done_ = t_ == 1 || t_ == 3;
+    trunc_ = t_ == 3;
+    term_obs_ = t_ == 1 ? 5.0f : t_ == 3 ? 4.0f : 0.0f;
+    ++t_;
+    obs_ = kObs[t_];
+  }
+  const float* rewards() const override { return &rew_; }
+  const std::uint8_t* dones() const override { return &done_; }
+  const std::uint8_t* truncated() const override { return &trunc_; }
+  const std::uint8_t* successes() const override { return &done_; }
+  const float* terminal_observations() const override { return &term_obs_; }
+
+ private:
+  // kObs[5] is the observation after the last step (the rollout's bootstrap).
+  static constexpr float kObs[kSteps + 1] = {1.0f, 2.0f, 0.5f, 1.5f, 3.0f, 2.0f};
+  static constexpr float kRew[kSteps] = {1.0f, 3.0f, -1.0f, 0.5f, 1.0f};
+  int t_ = 0;
+  float obs_ = 0, rew_ = 0, term_obs_ = 0;
+  std::uint8_t done_ = 0, trunc_ = 0;
+};
+
+// GAE and the value targets against a rollout computed by hand. The value net is made linear
+// (no hidden layers) and set to V(x) = x through a resume checkpoint; with a zero learning rate
+// nothing moves during the epoch, so the update's losses are functions of the rollout's
+// advantages A and returns R alone: surrogate = -mean(A) (ratio 1, no advantage normalization)
+// and value loss = mean((V - R)^2).
+TEST(PpoTrainerTest, GaeAndReturnsMatchAHandComputedRollout) {
+  TempDir dir;
+  PpoConfig cfg;
+  cfg.num_envs = 1;
+  cfg.buffer_size = ScriptedEnv::kSteps;
+  cfg.minibatch_size = ScriptedEnv::kSteps;
+  cfg.epochs = 1;
+  cfg.learning_rate = 0.0;
+  cfg.gamma = 0.9;
+  cfg.gae_lambda = 0.5;
+  cfg.hidden_layers = 0;
+  cfg.ent_coef = 0.0;
+  cfg.normalize_advantage = false;
+  cfg.normalize_observations = false;
+  cfg.normalize_rewards = false;
+  cfg.obs_norm_eps = 0.0;  // unit normalizer: the nets see the raw observations
+  ScriptedEnv env;
+  PpoTrainer t(cfg, &env, TrainOptions{});
+  t.SaveCheckpoint(dir / "init.bin");
+  policy::Checkpoint c = policy::ReadCheckpoint(dir / "init.bin");
+  policy::ByteWriter w;
+  w.Vec(std::vector<int>{1, 1});
+  w.Vec(std::vector<float>{1.0f, 0.0f});  // W = 1, b = 0: V(x) = x
+  c.sections["ppo.value_net"] = w.bytes();
+  policy::SaveCheckpoint(dir / "v.bin", c);
+  t.LoadCheckpoint(dir / "v.bin");
+  const TrainProgress p = t.Update();
+
+  // By hand, gamma 0.9, lambda 0.5 (gamma * lambda = 0.45), V_t = x_t = 1, 2, 0.5, 1.5, 3 and
+  // V(after the last step) = 2; delta_t = r_t + 0.9 * V_next * (not done) - V_t, plus the
+  // truncation's bootstrap 0.9 * V(final obs 4) added to its reward:
+  //   t=4 running:    delta = 1 + 0.9 * 2 - 3          = -0.2;  A = -0.2
+  //   t=3 truncated:  delta = 0.5 + 0.9 * 4 - 1.5      =  2.6;  A =  2.6
+  //   t=2:            delta = -1 + 0.9 * 1.5 - 0.5     = -0.15; A = -0.15 + 0.45 * 2.6 = 1.02
+  //   t=1 terminated: delta = 3 - 2                    =  1.0;  A =  1.0
+  //   t=0:            delta = 1 + 0.9 * 2 - 1          =  1.8;  A =  1.8 + 0.45 * 1.0 = 2.25
+  // R = A + V = 3.25, 3.0, 1.52, 4.1, 2.8; V - R = -A.
+  const double adv[5] = {2.25, 1.0, 1.02, 2.6, -0.2};
+  double sum = 0, sq = 0;
+  for (double a : adv) {
+    sum += a;
+    sq += a * a;
+  }
+  EXPECT_NEAR(p.policy_loss, -sum / 5, 1e-5);  // -1.334
+  EXPECT_NEAR(p.value_loss, sq / 5, 1e-5);     // 2.78058
+  EXPECT_EQ(p.episodes, 2);
+  // The reported episode returns are the env's undiscounted rewards (1 + 3 and -1 + 0.5).
+  EXPECT_NEAR(p.mean_return, (4.0 - 0.5) / 2, 1e-6);
+}
+
 TEST(PpoTrainerTest, ResultsDoNotDependOnThreadCount) {
   PpoConfig cfg = ToyConfig();
   std::vector<float> params[2];
