@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "act_train_file.h"
 #include "autodig/act/act_policy.h"
 #include "autodig/core/config.h"
 #include "autodig/core/files.h"
@@ -20,17 +21,6 @@
 
 namespace autodig::apps {
 namespace {
-
-// assets/training/act.yaml: the network and the trainer.
-struct ActTrainFile {
-  act::ActModelConfig model;
-  training::ActTrainConfig train;
-  template <class A>
-  void Serialize(A* a) {
-    a->Visit("model", &model);
-    a->Visit("train", &train);
-  }
-};
 
 int TrainAct(const std::vector<std::string>& argv) {
   Args args(

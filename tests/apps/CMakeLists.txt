@@ -28,3 +28,15 @@ autodig_add_test(apps_replay_test SOURCES replay_test.cc DEPS autodig::hydraulic
 target_compile_definitions(apps_replay_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>"
   AUTODIG_REAL_MACHINE_DATA="${AUTODIG_REAL_MACHINE_DATA}")
 add_dependencies(apps_replay_test autodig)
+
+# Every shipped YAML under assets/ against its config struct's defaults (no binary needed).
+set(_shipped_config_deps autodig::eval autodig::envs autodig::training autodig::planning
+    autodig::perception autodig::soil autodig::hydraulics autodig_cli)
+if(TARGET autodig_act_training)
+  list(APPEND _shipped_config_deps autodig::act_training)
+endif()
+autodig_add_test(apps_shipped_config_test SOURCES shipped_config_test.cc
+  DEPS ${_shipped_config_deps})
+if(TARGET autodig_act_training)
+  target_compile_definitions(apps_shipped_config_test PRIVATE AUTODIG_HAS_ACT=1)
+endif()
