@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the whole test suite (fast and `slow` labels).
-# Set AUTODIG_TEST_FAST=1 to skip the tests labelled slow.
+# Set AUTODIG_TEST_FAST=1 to skip the tests labelled slow (end-to-end runs of several seconds
+# each; `ctest --test-dir build -N -L slow` lists them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

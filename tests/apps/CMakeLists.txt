@@ -1,22 +1,25 @@
 # End-to-end tests of the `autodig` binary: each test runs it as a separate process in a
 # temporary folder. AUTODIG_CLI is the binary under test; building a test builds it first.
-autodig_add_test(apps_cli_test SOURCES cli_test.cc DEPS autodig::hydraulics)
+autodig_add_test(apps_cli_test SOURCES cli_test.cc DEPS autodig::hydraulics
+  SLOW_TESTS CliTest.HelpListsTheSubcommandsAndEachHelpExitsZero CliPlanTest.BadInputIsAClearError
+             CliSimTest.MalformedScheduleNamesFileAndLine)
 target_compile_definitions(apps_cli_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_cli_test autodig)
 
 # Training, resume and evaluation: tiny runs (about 8 s in all on 2 cores).
-autodig_add_test(apps_train_eval_test SOURCES train_eval_test.cc DEPS autodig::core)
+autodig_add_test(apps_train_eval_test SOURCES train_eval_test.cc DEPS autodig::core LABELS slow)
 target_compile_definitions(apps_train_eval_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_train_eval_test autodig)
 
 # ACT demonstrations: record two episodes, resume (reads the files through training's reader).
-autodig_add_test(apps_record_demos_test SOURCES record_demos_test.cc DEPS autodig::training)
+autodig_add_test(apps_record_demos_test SOURCES record_demos_test.cc DEPS autodig::training
+  SLOW_TESTS CliRecordDemosTest.RecordsTwoEpisodesAndResumes)
 target_compile_definitions(apps_record_demos_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_record_demos_test autodig)
 
 # ACT commands end to end (record, train, resume, evaluate, dig in the mission); needs libtorch.
 if(TARGET autodig_act_training)
-  autodig_add_test(apps_act_test SOURCES act_cli_test.cc DEPS autodig::core)
+  autodig_add_test(apps_act_test SOURCES act_cli_test.cc DEPS autodig::core LABELS slow)
   target_compile_definitions(apps_act_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
   add_dependencies(apps_act_test autodig)
 endif()

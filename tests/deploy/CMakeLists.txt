@@ -3,7 +3,12 @@ autodig_add_test(deploy_test
           binaries_test.cc
           tracker_commands_test.cc telemetry_contract_test.cc
   DEPS autodig::deploy autodig::planning autodig::policy
-  LABELS deploy)
+  LABELS deploy
+  # Real-time runs on the emulator over a pty (seconds each; P01-P10 minutes when given).
+  SLOW_TESTS TrackerCommandsTest.MoveTransportAndRawPointsAreCheckedForReach
+             TrackerCommandsTest.TasksStartingAtANegativeSwingArePositioned
+             TrackerCommandsTest.TrainedPolicyOnP01P10IfGiven
+             LinkTest.StateMovesTheInternalWayInBothSchemas)
 # The binaries and tracker-command tests run the tools as processes.
 add_dependencies(deploy_test autodig-deploy autodig-emulator)
 target_compile_definitions(deploy_test PRIVATE
