@@ -110,7 +110,7 @@ void CheckWeighedCycle(const Outcome& o, double heaped_kg, bool cut = true) {
     // The dig reshaped the pile where the bucket passed: a pit several cm deep in the bucket's
     // vertical plane through the target (about the swing axis; Fixed Dig digs at its own
     // absolute radius, ~0.3 m inside the target's), within half the bucket width of it.
-    EXPECT_GT(o.deepest_cut, 0.05);
+    EXPECT_GT(o.deepest_cut, 0.06);  // measured 0.071-0.082 m over the tests here
     const Eigen::Vector2d axis = core::Kinematics::Default().swing_axis().head<2>();
     const double yaw_target = std::atan2(0.25 - axis.y(), 1.1 - axis.x());
     const double r_cut = std::hypot(o.cut_x - axis.x(), o.cut_y - axis.y());
@@ -176,7 +176,7 @@ TEST_F(DigCycleSimTest, OnAHigherPileFixedDigCutsAndTheReferenceDigStillCollects
   const Outcome fix = Run(DigMethod::kFixedDig, 1, 0.40);
   CheckWeighedCycle(ref, 7.5);
   CheckWeighedCycle(fix, 7.5);
-  EXPECT_GT(fix.scale, 2.0);
+  EXPECT_GT(fix.scale, 3.0);  // measured 3.70 kg
   EXPECT_GT(ref.scale, fix.scale);
 }
 

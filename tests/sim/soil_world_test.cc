@@ -178,9 +178,10 @@ TEST_F(SoilSimTest, CuttingLoadsTheBucketAndSlowsItsCylinder) {
   sim.machine().Reset(Strokes(0.55, 0.07, 0.90), 0.2);
   const std::int64_t total0 = sim.soil().Balance().total();
   const double dug_stroke = HoldManual(&sim, {0, 0, -0.5, 0}, 2.5);
-  EXPECT_GT(sim.soil().FillMass(), 1.0);  // measured 6.5 kg
-  EXPECT_GT(max_wrench_, 10.0);           // measured 89 N
-  EXPECT_GT(max_load_, 0.02);             // measured 0.073 of the bucket's stall load
+  // Bounds at ~80 % of the measured values.
+  EXPECT_GT(sim.soil().FillMass(), 5.6);  // measured 7.01 kg
+  EXPECT_GT(max_wrench_, 100.0);          // measured 126 N
+  EXPECT_GT(max_load_, 0.041);            // measured 0.0515 of the bucket's stall load
   // A negative bucket action lengthens the cylinder (curls the bucket); the soil makes it
   // lengthen less (dry loose sand).
   ASSERT_GT(free_stroke, 0.0);
@@ -207,7 +208,7 @@ TEST_F(SoilSimTest, MassIsConservedThroughRandomDigging) {
     m.Cycle();
     max_fill = std::max(max_fill, sim.soil().FillMass());
   }
-  EXPECT_GT(sim.timing().contact_steps, 100);  // measured 3423 of 6000
+  EXPECT_GT(sim.timing().contact_steps, 4400);  // measured 5499 of 6000
   EXPECT_EQ(sim.soil().Balance().total(), total0);
   EXPECT_EQ(sim.soil().MassBalanceError(), 0.0);
   EXPECT_EQ(DataWarnings(m.data()), "");

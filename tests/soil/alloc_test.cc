@@ -43,7 +43,7 @@ TEST(SoilAlloc, StepDoesNotAllocate) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocs.load(), 0);
-  EXPECT_GT(spilled, 5.0);  // the run did dig, carry and dump
+  EXPECT_GT(spilled, 5.7);  // the run did dig, carry and dump: measured 7.12 kg
 }
 
 }  // namespace

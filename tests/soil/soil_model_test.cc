@@ -41,7 +41,7 @@ TEST(SoilModel, ReferenceDigFillsNearCapacityShallowDigClearlyLess) {
   EXPECT_GE(deep.fill_mass, 6.5);
   EXPECT_LE(deep.fill_mass, m.HeapedCapacityMass() + 1e-9);
   EXPECT_GE(deep.fill_mass / shallow.fill_mass, 2.0);
-  EXPECT_GT(shallow.fill_mass, 0.3);
+  EXPECT_GT(shallow.fill_mass, 2.2);  // measured 2.71 kg
   EXPECT_EQ(m.MassBalanceError(), 0.0);
 }
 
@@ -223,7 +223,7 @@ TEST(SoilModel, MassIsConservedExactlyOverRandomMotion) {
   }
   std::printf("random: inflow %.2f kg spilled %.2f kg fill %.2f kg out-of-grid %lld quanta\n",
               inflow, spilled, m.FillMass(), (long long)m.Balance().out_of_grid);
-  EXPECT_GT(inflow, 1.0);  // the walk did dig
+  EXPECT_GT(inflow, 66.0);  // the walk did dig: measured 83.1 kg
   EXPECT_EQ(m.Balance().total(), initial);
   EXPECT_LT(m.MassBalanceError(), 1e-9);
 }
