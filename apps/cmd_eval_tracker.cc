@@ -133,7 +133,8 @@ int EvalMotion(const std::vector<std::string>& argv) {
       .Opt("config", core::AssetPath("training/tracker.yaml"), "environment config")
       .Opt("tolerance", "0.02", "success radius [m]")
       .Opt("timeout", "30", "time limit per trial [s]")
-      .Opt("json", "", "write results as JSON");
+      .Opt("json", "", "write results as JSON")
+      .Opt("png", "", "write the trials' courses (distance, pitch, tip path; RL and DLS) as PNG");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
@@ -141,6 +142,10 @@ int EvalMotion(const std::vector<std::string>& argv) {
   const eval::MotionResult res =
       eval::RunMotionProtocol(cfg.env, mlp, args.GetDouble("tolerance"), args.GetDouble("timeout"));
   const eval::MotionSummary &rl = res.rl, &dls = res.dls;
+  if (args.Has("png")) {
+    eval::WriteMotionPng(res, args.Get("png"), "Table II trials: " + args.Get("policy"));
+    std::printf("wrote %s\n", args.Get("png").c_str());
+  }
   std::printf("\nEmpty-bucket 10-cm motion at 45 deg upward (Table II), %d trials per controller\n",
               rl.trials);
   std::printf("  %-30s %16s %16s %16s\n", "metric", "RL Tracker", "DLS", "paper RL / DLS");

@@ -71,6 +71,7 @@ int TrainTracker(const std::vector<std::string>& argv) {
       .Opt("seed", "0", "seed; env i uses seed + i")
       .Opt("seeds", "", "seed study: a list of seeds (1-5, or 0,3,4)")
       .Opt("mission-scoops", "2", "seed study: scoops of the short mission per seed (0: none)")
+      .Opt("study-episodes", "200", "seed study: held-out episodes per tolerance and seed")
       .Opt("out", "runs/tracker", "output folder")
       .Opt("resume", "", "resume the run in this folder from its checkpoint.bin")
       .Opt("checkpoint-every", "10", "updates between resume checkpoints");
@@ -98,6 +99,7 @@ int TrainTracker(const std::vector<std::string>& argv) {
     so.seeds = ParseSeedList(args.Get("seeds"));
     so.out = out;
     so.mission_scoops = int(args.GetInt("mission-scoops"));
+    so.held_out_episodes = int(args.GetInt("study-episodes"));
     so.config_path = args.Get("config");
     return RunSeedStudy(cfg, so, [&](const std::string& dir, bool res, std::uint64_t seed) {
       return TrainOne(cfg, dir, res, seed, every);

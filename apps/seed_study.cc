@@ -68,6 +68,7 @@ SeedResult EvaluateSeed(const TrackerTrainConfig& cfg, const SeedStudyOptions& o
   std::printf("  Table II, P01-P10 ...\n");
   std::fflush(stdout);
   const eval::MotionResult m = eval::RunMotionProtocol(cfg.env, mlp, 0.02, 30.0);
+  eval::WriteMotionPng(m, dir + "/table2.png", "Table II trials, seed " + std::to_string(seed));
   v[2] = m.rl.successes;
   v[3] = m.rl.time_mean_s();
   v[4] = m.dls.time_mean_s();

@@ -6,6 +6,11 @@
 #include <numeric>
 #include <stdexcept>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "autodig/core/files.h"
 #include "autodig/core/kinematics.h"
 #include "autodig/planning/dls.h"
 #include "autodig/planning/ik.h"
@@ -180,8 +185,27 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
     spec.task.points = {t.start, 0.5 * (t.start + t.target), t.target};
     spec.task.intermediate_tol_m = cfg.tasks.intermediate_tol_m;
     spec.task.endpoint_tol_m = tol;
-    EpisodeResult r = RunPolicyEpisode(env, mlp, spec, rng);
-    AddTrial(&out.rl, r.success, r.time_s, r.terminal_error_m, r.pitch_change_rad);
+    MotionTrace tr;
+    env.Reset(spec, rng);
+    const double pitch0 = env.state().bucket_pitch_rad;
+    auto sample = [&] {
+      tr.t_s.push_back(env.steps() * env.machine().control_period_s());
+      tr.distance_m.push_back((env.state().tip_pos_m - t.target).norm());
+      tr.pitch_change_deg.push_back(
+          core::RadToDeg(core::AngleDiff(env.state().bucket_pitch_rad, pitch0)));
+      tr.tip.push_back(env.state().tip_pos_m);
+    };
+    sample();
+    float action[policy::kTrackerActDim];
+    while (!env.done()) {
+      mlp.Forward(env.observation(), action);
+      env.Step(action);
+      sample();
+    }
+    AddTrial(&out.rl, env.success(), env.steps() * env.machine().control_period_s(),
+             (env.state().tip_pos_m - t.target).norm(),
+             std::abs(core::AngleDiff(env.state().bucket_pitch_rad, pitch0)));
+    out.rl_traces.push_back(std::move(tr));
   }
 
   sim::SimMachine m(sim::SimWorld::Default(), machine, cfg.sim);
@@ -196,7 +220,12 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
     const int max_cycles = int(timeout / m.control_period_s());
     int c = 0;
     bool ok = false;
+    MotionTrace tr;
     for (; c < max_cycles; ++c) {
+      tr.t_s.push_back(c * m.control_period_s());
+      tr.distance_m.push_back((s.tip_pos_m - t.target).norm());
+      tr.pitch_change_deg.push_back(core::RadToDeg(core::AngleDiff(s.bucket_pitch_rad, pitch0)));
+      tr.tip.push_back(s.tip_pos_m);
       if ((s.tip_pos_m - t.target).norm() <= tol) {
         ok = true;
         break;
@@ -207,8 +236,110 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
     }
     AddTrial(&out.dls, ok, c * m.control_period_s(), (s.tip_pos_m - t.target).norm(),
              std::abs(core::AngleDiff(s.bucket_pitch_rad, pitch0)));
+    out.dls_traces.push_back(std::move(tr));
   }
+  out.tolerance_m = tol;
   return out;
+}
+
+namespace {
+
+const cv::Scalar kRl(200, 90, 30), kDls(40, 140, 40), kInk(30, 30, 30), kGridC(225, 225, 225),
+    kFrame(90, 90, 90);
+
+void Text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.42,
+          cv::Scalar c = kInk) {
+  cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
+}
+
+std::string Num(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+// A panel of y(x) lines with fixed ranges, ticks at both ends and the middle.
+struct Axes {
+  cv::Rect r;
+  double x0, x1, y0, y1;
+  int px(double x) const { return r.x + int(std::lround((x - x0) / (x1 - x0) * r.width)); }
+  int py(double y) const {
+    return r.y + r.height - int(std::lround((y - y0) / (y1 - y0) * r.height));
+  }
+  void Draw(cv::Mat& img, const std::string& xlabel, const std::string& ylabel, int digits) const {
+    for (int i = 0; i <= 2; ++i) {
+      const double y = y0 + 0.5 * i * (y1 - y0), x = x0 + 0.5 * i * (x1 - x0);
+      cv::line(img, {r.x, py(y)}, {r.x + r.width, py(y)}, kGridC, 1);
+      Text(img, Num(y, digits), {r.x - 42, py(y) + 4}, 0.38);
+      Text(img, Num(x, 1), {px(x) - 10, r.y + r.height + 14}, 0.38);
+    }
+    cv::rectangle(img, r, kFrame, 1);
+    Text(img, ylabel, {r.x, r.y - 5}, 0.4);
+    Text(img, xlabel, {r.x + r.width - 60, r.y + r.height + 28}, 0.38);
+  }
+  void Line(cv::Mat& img, const std::vector<double>& xs, const std::vector<double>& ys,
+            cv::Scalar c) const {
+    std::vector<cv::Point> pts;
+    for (std::size_t i = 0; i < xs.size() && i < ys.size(); ++i)
+      pts.emplace_back(px(std::clamp(xs[i], x0, x1)), py(std::clamp(ys[i], y0, y1)));
+    if (pts.size() >= 2) cv::polylines(img, pts, false, c, 2, cv::LINE_AA);
+  }
+};
+
+}  // namespace
+
+void WriteMotionPng(const MotionResult& res, const std::string& path, const std::string& title) {
+  const int n = int(std::min(res.rl_traces.size(), res.dls_traces.size()));
+  const int row_h = 170, top = 60, W = 1200, H = top + std::max(1, n) * row_h + 20;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, title, {20, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.6, kInk, 2, cv::LINE_AA);
+  Text(img, "RL Tracker", {20, 50}, 0.5, kRl);
+  Text(img, "DLS", {140, 50}, 0.5, kDls);
+  Text(img, "dashed: success radius " + Num(100 * res.tolerance_m, 0) + " cm", {220, 50}, 0.45);
+  const core::Kinematics& kin = core::Kinematics::Default();
+  for (int i = 0; i < n; ++i) {
+    const MotionTrace &a = res.rl_traces[std::size_t(i)], &b = res.dls_traces[std::size_t(i)];
+    double t_max = 1.0, p_abs = 2.0;
+    for (const auto* tr : {&a, &b}) {
+      if (!tr->t_s.empty()) t_max = std::max(t_max, tr->t_s.back());
+      for (double p : tr->pitch_change_deg) p_abs = std::max(p_abs, std::abs(p));
+    }
+    t_max = std::min(t_max, 30.0);
+    const int y = top + i * row_h + 20;
+    Axes d{{80, y, 420, row_h - 55}, 0, t_max, 0, 0.12};
+    d.Draw(img, "time [s]", "trial " + std::to_string(i + 1) + ": distance to target [m]", 2);
+    const int yt = d.py(res.tolerance_m);
+    for (int x = d.r.x; x < d.r.x + d.r.width; x += 12)
+      cv::line(img, {x, yt}, {std::min(x + 6, d.r.x + d.r.width), yt}, kFrame, 1);
+    d.Line(img, b.t_s, b.distance_m, kDls);
+    d.Line(img, a.t_s, a.distance_m, kRl);
+    Axes p{{570, y, 300, row_h - 55}, 0, t_max, -p_abs, p_abs};
+    p.Draw(img, "time [s]", "pitch change [deg]", 1);
+    p.Line(img, b.t_s, b.pitch_change_deg, kDls);
+    p.Line(img, a.t_s, a.pitch_change_deg, kRl);
+    // Tip path in the sagittal plane: radial distance from the swing axis against height.
+    auto radial = [&](const Eigen::Vector3d& q) { return (q - kin.swing_axis()).head<2>().norm(); };
+    double r0 = 1e9, r1 = -1e9, z0 = 1e9, z1 = -1e9;
+    for (const auto* tr : {&a, &b})
+      for (const auto& q : tr->tip) {
+        r0 = std::min(r0, radial(q)), r1 = std::max(r1, radial(q));
+        z0 = std::min(z0, q.z()), z1 = std::max(z1, q.z());
+      }
+    const double span = std::max({r1 - r0, z1 - z0, 0.12}) + 0.02;
+    const double rc = 0.5 * (r0 + r1), zc = 0.5 * (z0 + z1);
+    Axes s{{940, y, row_h - 55, row_h - 55}, rc - span / 2, rc + span / 2, zc - span / 2,
+           zc + span / 2};
+    s.Draw(img, "radial [m]", "tip path (height [m])", 2);
+    for (const auto* tr : {&b, &a}) {
+      std::vector<double> xs, zs;
+      for (const auto& q : tr->tip) xs.push_back(radial(q)), zs.push_back(q.z());
+      s.Line(img, xs, zs, tr == &a ? kRl : kDls);
+    }
+  }
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw std::runtime_error(path + ": PNG encoding failed");
+  core::WriteFileAtomic(path,
+                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace autodig::eval

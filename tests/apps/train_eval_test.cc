@@ -136,5 +136,41 @@ TEST(CliTrainEvalTest, TrainResumeEvaluate) {
   EXPECT_NE(r.err.find("empty/tracker_config.yaml"), std::string::npos) << r.all();
 }
 
+// The seed study: two tiny seeds, each evaluated (no mission, few held-out episodes), the
+// summary files written; a second run keeps the trained seeds; a bad seed list is refused.
+TEST(CliTrainEvalTest, SeedStudyTrainsEvaluatesAndSummarizes) {
+  TempDir dir;
+  WriteText(dir / "tiny.yaml", TinyConfig());
+  const std::string cmd =
+      "train tracker --config tiny.yaml --steps 4096 --envs 8 --seeds 3-4 --mission-scoops 0 "
+      "--study-episodes 4 --out study";
+  RunResult r = RunCli(cmd, dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  for (const char* f : {"seed_3/policy.bin", "seed_4/policy.bin", "seed_study.md",
+                        "seed_study.json", "learning_curves.png"})
+    EXPECT_TRUE(fs::exists(dir.path() / "study" / f)) << f << "\n" << r.all();
+  EXPECT_EQ(Slurp(dir / "study/learning_curves.png").substr(1, 3), "PNG");
+  const std::string md = Slurp(dir / "study/seed_study.md");
+  for (const char* s : {"seed 3", "seed 4", "Table II RL successes", "IQM", "held-out 10/5 cm"})
+    EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+  const JsonValue j = ParseJson(Slurp(dir / "study/seed_study.json"));
+  ASSERT_EQ(j["seeds"].arr.size(), 2u);
+  EXPECT_EQ(j["seeds"].arr[0]["seed"].num, 3.0);
+  const double dls = j["aggregate"]["table2_dls_time_s"]["mean"].num;
+  EXPECT_GT(dls, 0.5) << "the DLS baseline completes Table II whatever the policy";
+  EXPECT_LT(dls, 30.0);
+  // Same seed, same bits: seed 3 trained again elsewhere gives the same policy file.
+  r = RunCli("train tracker --config tiny.yaml --steps 4096 --envs 8 --seed 3 --out again", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_EQ(Slurp(dir / "again/policy.bin"), Slurp(dir / "study/seed_3/policy.bin"));
+  // Run again: both seeds are kept, not retrained.
+  r = RunCli(cmd, dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_NE(r.out.find("trained already"), std::string::npos) << r.all();
+  r = RunCli("train tracker --config tiny.yaml --seeds 5-2 --out bad", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("--seeds"), std::string::npos) << r.all();
+}
+
 }  // namespace
 }  // namespace autodig::apps::testing

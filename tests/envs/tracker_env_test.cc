@@ -188,6 +188,86 @@ TEST(TrackerEnvTest, SampledTasksAreFeasibleForAClassicalTracker) {
   EXPECT_GE(ok, int(0.9 * n));
 }
 
+// The sampler's task distribution: tolerances scaled per episode within
+// [tolerance_scale_min, 1], approach target pitches within approach_pitch_spread_deg of 70 deg,
+// transports at 180 deg; precise tasks at 2 cm.
+TEST(TrackerEnvTest, SamplerDrawsTolerancesAndApproachPitches) {
+  TrackerEnvConfig cfg;
+  TrackerEnv env(sim::SimWorld::Default(), Machine(), cfg);
+  const auto& t = cfg.tasks;
+  std::mt19937_64 rng(5);
+  double tol_lo = 1e9, tol_hi = 0, pitch_lo = 1e9, pitch_hi = -1e9;
+  int precise = 0;
+  for (int i = 0; i < 300; ++i) {
+    const EpisodeSpec e = env.SampleEpisode(rng);
+    const double inter = e.task.intermediate_tol_m;
+    EXPECT_GE(inter, t.tolerance_scale_min * t.intermediate_tol_m - 1e-12);
+    EXPECT_LE(inter, t.intermediate_tol_m + 1e-12);
+    tol_lo = std::min(tol_lo, inter), tol_hi = std::max(tol_hi, inter);
+    if (e.task.endpoint_tol_m == t.precise_tol_m) {
+      ++precise;
+    } else {
+      // Both tolerances carry the same scale.
+      EXPECT_NEAR(e.task.endpoint_tol_m / t.endpoint_tol_m, inter / t.intermediate_tol_m, 1e-9);
+    }
+    const double p = core::RadToDeg(e.task.target_pitch_rad);
+    if (e.task.mode == policy::TaskMode::kTransport) {
+      EXPECT_NEAR(std::abs(p), 180.0, 1e-9);
+    } else {
+      EXPECT_GE(p, t.approach_pitch_deg - t.approach_pitch_spread_deg - 1e-9);
+      EXPECT_LE(p, t.approach_pitch_deg + t.approach_pitch_spread_deg + 1e-9);
+      pitch_lo = std::min(pitch_lo, p), pitch_hi = std::max(pitch_hi, p);
+    }
+  }
+  // The draws span their ranges (300 episodes).
+  EXPECT_LT(tol_lo, 0.35 * t.intermediate_tol_m);
+  EXPECT_GT(tol_hi, 0.9 * t.intermediate_tol_m);
+  EXPECT_LT(pitch_lo, t.approach_pitch_deg - 0.8 * t.approach_pitch_spread_deg);
+  EXPECT_GT(pitch_hi, t.approach_pitch_deg + 0.8 * t.approach_pitch_spread_deg);
+  EXPECT_NEAR(precise / 300.0, t.precise_probability, 0.1);
+}
+
+// Site legs: a transport ends, and an approach starts, within site_point_radius_m of the
+// unloading point; the other end is over the pile; a site transport starts curled.
+TEST(TrackerEnvTest, SiteLegsRunBetweenThePileAndTheUnloadingPoint) {
+  TrackerEnvConfig cfg;
+  cfg.tasks.site_probability = 1.0;
+  cfg.tasks.precise_probability = 0.0;
+  TrackerEnv env(sim::SimWorld::Default(), Machine(), cfg);
+  const auto& t = cfg.tasks;
+  const Eigen::Vector3d unload(t.unload_xyz_m[0], t.unload_xyz_m[1], t.unload_xyz_m[2]);
+  const core::Kinematics& kin = core::Kinematics::Default();
+  const hydraulics::Linkage& lk = env.machine().linkage();
+  std::mt19937_64 rng(9);
+  int transports = 0;
+  for (int i = 0; i < 40; ++i) {
+    const EpisodeSpec e = env.SampleEpisode(rng);
+    const bool transport = e.task.mode == policy::TaskMode::kTransport;
+    transports += transport;
+    const Eigen::Vector3d start = e.task.points.front(), goal = e.task.points.back();
+    EXPECT_LT((start - kin.Tip(e.q0)).norm(), 1e-9);
+    const Eigen::Vector3d& site_end = transport ? goal : start;
+    const Eigen::Vector3d& pile_end = transport ? start : goal;
+    // Within the radius in (radius, height) and along the arc: the chord is a little shorter.
+    EXPECT_LE((site_end - unload).norm(), 1.05 * t.site_point_radius_m) << i;
+    EXPECT_GE(pile_end.x(), t.pile_x_m[0] - 1e-9);
+    EXPECT_LE(pile_end.x(), t.pile_x_m[1] + 1e-9);
+    EXPECT_GE(pile_end.y(), t.pile_y_m[0] - 1e-9);
+    EXPECT_LE(pile_end.y(), t.pile_y_m[1] + 1e-9);
+    EXPECT_GE(pile_end.z(), t.pile_z_m[0] - 1e-9);
+    EXPECT_LE(pile_end.z(), t.pile_z_m[1] + 1e-9);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(e.q0[a], lk.JointMin(core::Axis(a)) - 1e-9);
+      EXPECT_LE(e.q0[a], lk.JointMax(core::Axis(a)) + 1e-9);
+    }
+    if (transport)
+      EXPECT_LE(std::abs(core::AngleDiff(kin.Pitch(e.q0), core::kPi)),
+                core::kPi - core::DegToRad(t.site_carry_min_pitch_deg) + 1e-9);
+  }
+  EXPECT_GT(transports, 5);
+  EXPECT_LT(transports, 35);
+}
+
 TEST(TrackerEnvPoolTest, ResultsDoNotDependOnTheThreadCount) {
   TrackerEnvConfig cfg;
   const auto params = Machine();

@@ -68,8 +68,15 @@ struct MotionSummary {
   double error_mean_cm() const { return Mean(errors_cm); }
   double pitch_change_mean_deg() const { return Mean(pitch_deg); }
 };
+// One trial's course, a sample per control period.
+struct MotionTrace {
+  std::vector<double> t_s, distance_m, pitch_change_deg;
+  std::vector<Eigen::Vector3d> tip;
+};
 struct MotionResult {
   MotionSummary rl, dls;
+  std::vector<MotionTrace> rl_traces, dls_traces;  // per trial
+  double tolerance_m = 0.02;
 };
 // The five trials' initial joints: boom, stick and swing spread over the digging region, the
 // bucket set so the tip holds `pitch_rad` (the approach pitch), clamped to the joint ranges.
@@ -77,5 +84,8 @@ std::vector<core::JointArray> MotionTrialStarts(const hydraulics::Linkage& linka
                                                 double pitch_rad);
 MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, double tolerance_m,
                                double timeout_s);
+// One row per trial: distance to the target and pitch change against time, RL and DLS in each
+// panel, the success radius marked; the tip paths (radial-vertical) on the right.
+void WriteMotionPng(const MotionResult& r, const std::string& path, const std::string& title);
 
 }  // namespace autodig::eval
