@@ -2,9 +2,10 @@
 // lift by the scripted expert (envs::DigDemonstrator: the reference dig in joystick semantics)
 // on envs::DigEnv (a reset pile, a target near the payload study's catalog, the machine at its
 // pre-dig pose), recorded as ACT sees and drives the machine (front RGB, 11-D proprioception,
-// normalized actions) into DIR/episode_NNNNNN.hdf5 (training/demo_dataset.h). Episode k uses
-// seed S + k. Resumable: episodes already on disk are checked and skipped; the effective
-// settings are saved as DIR/record_demos.yaml and a resumed run must match them.
+// normalized actions; qvel and sim = true for ACT's loader) into DIR/episode_NNNNNN.hdf5
+// (training/demo_dataset.h). Episode k uses seed S + k. Resumable: episodes already on disk are
+// checked and skipped (one written before qvel and sim existed is written again with them); the
+// effective settings are saved as DIR/record_demos.yaml and a resumed run must match them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,11 +16,19 @@
 #include "autodig/envs/dig_demonstrator.h"
 #include "autodig/envs/dig_env.h"
 #include "autodig/sim/mujoco_util.h"
+#include "autodig/sim/proprioception.h"
 #include "autodig/training/demo_dataset.h"
 #include "cli.h"
 
 namespace autodig::apps {
 namespace {
+
+// The episode's qpos is the ACT proprioception; its qvel (demo.h) is the velocity columns.
+static_assert(training::kDemoProprioDim == int(sim::kActProprioSize));
+static_assert(sim::kActProprioNames[training::kDemoQvelColumns[0]] == "boom_vel_mps" &&
+              sim::kActProprioNames[training::kDemoQvelColumns[1]] == "stick_vel_mps" &&
+              sim::kActProprioNames[training::kDemoQvelColumns[2]] == "bucket_vel_mps" &&
+              sim::kActProprioNames[training::kDemoQvelColumns[3]] == "swing_vel_radps");
 
 struct RecordDemosConfig {
   envs::DigEnvConfig env;
@@ -139,6 +148,10 @@ int RecordDemos(const std::vector<std::string>& argv) {
                                  std::to_string(cfg.env.image_height) + ", found seed " +
                                  std::to_string(old.seed) + " at " + std::to_string(old.width) +
                                  "x" + std::to_string(old.height));
+      if (old.lacks_act_fields) {  // recorded before qvel and sim: same data, written again
+        training::WriteDemo(path, old);
+        std::printf("episode %lld: on disk without qvel/sim, rewritten for ACT's loader\n", k);
+      }
       ++skipped;
       all.Add(old.payload_kg, old.steps());
       std::printf("episode %lld: on disk, skipped (%d steps, payload %.2f kg)\n", k, old.steps(),
@@ -151,6 +164,7 @@ int RecordDemos(const std::vector<std::string>& argv) {
     e.width = cfg.env.image_width;
     e.height = cfg.env.image_height;
     e.camera = "front";
+    e.sim = true;
     e.control_period_s = cfg.env.sim.control_period_s;
     const std::size_t frame = std::size_t(e.width) * e.height * 3;
     std::string label = "above";  // the waypoint the row's action was computed for

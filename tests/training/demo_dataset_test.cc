@@ -11,7 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
+#include <map>
 #include <random>
 
 namespace autodig::training {
@@ -107,6 +109,24 @@ void SetStringAttr(hid_t f, const char* name, const std::string& value) {
   H5Tclose(type);
 }
 
+// Variable-length string attribute (h5py's default for str; our files before fixed-length).
+void SetVlenStringAttr(hid_t f, const char* name, const std::string& value) {
+  if (H5Aexists(f, name) > 0) {
+    ASSERT_GE(H5Adelete(f, name), 0);
+  }
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(f, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  const char* p = value.c_str();
+  ASSERT_GE(H5Awrite(a, type, &p), 0);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
 template <class T>
 void SetNumberAttr(hid_t f, const char* name, hid_t type, T value) {
   if (H5Aexists(f, name) > 0) {
@@ -179,14 +199,16 @@ TEST_F(DemoDatasetTest, RoundTripKeepsEveryValue) {
   EXPECT_EQ(out.qpos_at(9)[10], in.qpos[9 * 11 + 10]);
 }
 
-TEST_F(DemoDatasetTest, OtherCameraNameAndFixedLengthStringsAreRead) {
+TEST_F(DemoDatasetTest, OtherCameraNameAndBothStringKindsAreRead) {
   DemoEpisode in = MakeEpisode(2, 4, 3, 1);
   in.camera = "overview";
   const std::string path = Path("a.hdf5");
   WriteDemo(path, in);
-  // Writers other than ours (h5py with numpy bytes) store fixed-length strings.
+  // We store fixed-length strings; h5py (a Python str) and our files before this one stored
+  // variable-length ones.
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  SetStringAttr(f, "schema", kDemoSchema);
+  SetVlenStringAttr(f, "schema", kDemoSchema);
+  SetVlenStringAttr(f, "camera", "overview");
   H5Fclose(f);
   const DemoEpisode out = ReadDemo(path);
   EXPECT_EQ(out.camera, "overview");
@@ -200,6 +222,53 @@ TEST_F(DemoDatasetTest, FramesAreCompressed) {
   WriteDemo(path, in);
   EXPECT_LT(fs::file_size(path), in.images.size() / 10);
   EXPECT_EQ(ReadDemo(path).images, in.images);
+}
+
+TEST_F(DemoDatasetTest, WritesWhatActsReferenceLoaderReads) {
+  DemoEpisode in = MakeEpisode(6, 4, 3, 5);
+  const std::string path = Path("act.hdf5");
+  WriteDemo(path, in);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  // root.attrs['sim']: h5py's bool (enum of int8, FALSE = 0, TRUE = 1), true.
+  const hid_t a = H5Aopen(f, "sim", H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  const hid_t type = H5Aget_type(a);
+  EXPECT_EQ(H5Tget_class(type), H5T_ENUM);
+  EXPECT_EQ(H5Tget_size(type), 1u);
+  EXPECT_EQ(H5Tget_nmembers(type), 2);
+  std::int8_t v = -1;
+  ASSERT_GE(H5Aread(a, type, &v), 0);
+  EXPECT_EQ(v, 1);
+  H5Tclose(type);
+  H5Aclose(a);
+  // /observations/qvel: float32 [T, 4], the velocity columns of qpos.
+  const hid_t d = H5Dopen2(f, "/observations/qvel", H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  const hid_t dtype = H5Dget_type(d);
+  EXPECT_GT(H5Tequal(dtype, H5T_IEEE_F32LE), 0);
+  const hid_t space = H5Dget_space(d);
+  hsize_t dims[2] = {0, 0};
+  ASSERT_EQ(H5Sget_simple_extent_ndims(space), 2);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_EQ(dims[0], 6u);
+  EXPECT_EQ(dims[1], 4u);
+  std::vector<float> qvel(6 * 4);
+  ASSERT_GE(H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, qvel.data()), 0);
+  for (int t = 0; t < 6; ++t)
+    for (int k = 0; k < 4; ++k)
+      EXPECT_EQ(qvel[std::size_t(t) * 4 + k], in.qpos[std::size_t(t) * 11 + kDemoQvelColumns[k]])
+          << t << ", " << k;
+  EXPECT_EQ(qvel, DemoQvel(in));
+  H5Sclose(space);
+  H5Tclose(dtype);
+  H5Dclose(d);
+  H5Fclose(f);
+  EXPECT_TRUE(ReadDemo(path).sim);
+  // Real-machine demonstrations: sim = false round-trips.
+  in.sim = false;
+  WriteDemo(path, in);
+  EXPECT_FALSE(ReadDemo(path).sim);
 }
 
 // --- ReadDemo: every validation ----------------------------------------------------------------
@@ -332,9 +401,10 @@ TEST_F(DemoDatasetTest, QposDataset) {
   ExpectReadError(
       Damaged([&](hid_t f) { PokeFloat(f, q, 3, 7, std::numeric_limits<float>::quiet_NaN()); }), q,
       "[3, 7]");
-  // float64 is converted, not refused.
+  // float64 is converted, not refused (qvel, the velocity columns of qpos, alike).
   const std::string ok = Damaged([&](hid_t f) {
     ReplaceDataset(f, q, H5T_NATIVE_DOUBLE, {5, 11}, 0.25);
+    ReplaceDataset(f, "/observations/qvel", H5T_NATIVE_DOUBLE, {5, 4}, 0.25);
   });
   EXPECT_EQ(ReadDemo(ok).qpos_at(4)[10], 0.25f);
 }
@@ -363,6 +433,135 @@ TEST_F(DemoDatasetTest, ActionDataset) {
   ExpectReadError(
       Damaged([&](hid_t f) { PokeFloat(f, a, 0, 0, std::numeric_limits<float>::infinity()); }), a,
       "finite");
+}
+
+TEST_F(DemoDatasetTest, QvelDatasetAndSimAttribute) {
+  const char* v = "/observations/qvel";
+  // Files from before qvel and sim: read, as simulated demonstrations.
+  const std::string old = Damaged([&](hid_t f) {
+    H5Ldelete(f, v, H5P_DEFAULT);
+    DeleteAttr(f, "sim");
+  });
+  const DemoEpisode e = ReadDemo(old);
+  EXPECT_TRUE(e.sim);
+  EXPECT_TRUE(e.lacks_act_fields);
+  EXPECT_EQ(e.qpos, MakeEpisode(5, 8, 6, 3).qpos);
+  // Written again (as `record demos` does on resume): qvel and sim are there.
+  WriteDemo(old, e);
+  const DemoEpisode again = ReadDemo(old);
+  EXPECT_FALSE(again.lacks_act_fields);
+  EXPECT_EQ(again.qpos, e.qpos);
+  EXPECT_EQ(again.images, e.images);
+  EXPECT_FALSE(ReadDemo(Damaged([](hid_t) {})).lacks_act_fields);
+  EXPECT_TRUE(ReadDemo(Damaged([](hid_t f) { DeleteAttr(f, "sim"); })).lacks_act_fields);
+  ExpectReadError(Damaged([&](hid_t f) {
+                    ReplaceDataset(f, v, H5T_NATIVE_INT, {5, 4}, 0);
+                  }),
+                  v, "float");
+  ExpectReadError(Damaged([&](hid_t f) { ReplaceDataset(f, v, H5T_NATIVE_FLOAT, {20}, 0); }), v,
+                  "rank 2");
+  ExpectReadError(Damaged([&](hid_t f) {
+                    ReplaceDataset(f, v, H5T_NATIVE_FLOAT, {5, 3}, 0);
+                  }),
+                  v, "[5, 3]");
+  ExpectReadError(Damaged([&](hid_t f) {
+                    ReplaceDataset(f, v, H5T_NATIVE_FLOAT, {4, 4}, 0);
+                  }),
+                  v, "T of /action");
+  // Values that are not qpos's velocity columns.
+  ExpectReadError(Damaged([&](hid_t f) { PokeFloat(f, v, 2, 3, 0.5f); }), v, "qpos column 10");
+  // sim: a boolean, or an integer 0 or 1.
+  EXPECT_FALSE(ReadDemo(Damaged([](hid_t f) { SetNumberAttr(f, "sim", H5T_NATIVE_INT, 0); })).sim);
+  EXPECT_TRUE(ReadDemo(Damaged([](hid_t f) { SetNumberAttr(f, "sim", H5T_NATIVE_UINT8, 1); })).sim);
+  ExpectReadError(Damaged([](hid_t f) { SetNumberAttr(f, "sim", H5T_NATIVE_INT, 2); }),
+                  "attribute sim", "boolean");
+  ExpectReadError(Damaged([](hid_t f) { SetStringAttr(f, "sim", "True"); }), "attribute sim",
+                  "boolean");
+}
+
+// --- damaged bytes: truncated and corrupted files -----------------------------------------------
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+bool SameEpisode(const DemoEpisode& a, const DemoEpisode& b) {
+  return a.width == b.width && a.height == b.height && a.camera == b.camera &&
+         a.control_period_s == b.control_period_s && a.images == b.images && a.qpos == b.qpos &&
+         a.actions == b.actions && a.sim == b.sim && a.target_x == b.target_x &&
+         a.target_y == b.target_y && a.surface_z == b.surface_z && a.payload_kg == b.payload_kg &&
+         a.seed == b.seed;
+}
+
+TEST_F(DemoDatasetTest, TruncatedFileIsRefusedNamingTheFile) {
+  const DemoEpisode in = MakeEpisode(5, 8, 6, 3);
+  const std::string good = Path("good.hdf5");
+  WriteDemo(good, in);
+  const std::string bytes = FileBytes(good);
+  const std::string path = Path(DemoFileName(0));
+  // Every length short of the whole file: the message names the file and says "truncated".
+  int refused = 0;
+  for (std::size_t cut = 0; cut < bytes.size(); ++cut) {
+    WriteBytes(path, bytes.substr(0, cut));
+    try {
+      ReadDemo(path);
+      ADD_FAILURE() << "ReadDemo accepted the file cut to " << cut << " of " << bytes.size()
+                    << " bytes";
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
+      EXPECT_NE(msg.find("truncated"), std::string::npos) << "cut " << cut << ": " << msg;
+      if (cut == 0 || cut == 40 || cut == bytes.size() / 2 || cut + 1 == bytes.size())
+        std::printf("cut to %zu of %zu bytes: %s\n", cut, bytes.size(), msg.c_str());
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, int(bytes.size()));
+  WriteBytes(path, bytes);
+  EXPECT_TRUE(SameEpisode(ReadDemo(path), in));
+}
+
+TEST_F(DemoDatasetTest, CorruptedBytesAreRefusedOrHarmless) {
+  // Every byte of the file, flipped: either ReadDemo refuses the file with a message naming it,
+  // or the byte was not part of the episode (unused space) and every value reads back intact.
+  // Never a crash or a hang, never a silently different episode. (libhdf5 1.10.8 leaks a
+  // little memory on a failed metadata checksum and says "HDF5: infinite loop closing library"
+  // at exit after this test; the test's result is not affected.)
+  const DemoEpisode in = MakeEpisode(5, 8, 6, 3);
+  const std::string good = Path("good.hdf5");
+  WriteDemo(good, in);
+  const std::string bytes = FileBytes(good);
+  const std::string path = Path(DemoFileName(0));
+  int refused = 0, intact = 0;
+  std::map<std::string, int> problems;  // message without the path -> count (printed)
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    std::string damaged = bytes;
+    damaged[i] = char(damaged[i] ^ 0xA5);
+    WriteBytes(path, damaged);
+    try {
+      const DemoEpisode out = ReadDemo(path);
+      EXPECT_TRUE(SameEpisode(out, in)) << "byte " << i << " changed the episode silently";
+      ++intact;
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      ASSERT_EQ(msg.rfind(path + ": ", 0), 0u) << "byte " << i << ": " << msg;
+      ++problems[msg.substr(path.size() + 2)];
+      ++refused;
+    }
+  }
+  std::printf("%d of %zu flipped bytes refused, %d harmless (unused bytes); messages:\n", refused,
+              bytes.size(), intact);
+  for (const auto& [msg, n] : problems) std::printf("  %5d x  %s\n", n, msg.c_str());
+  // The rest is unused space in libhdf5's metadata blocks (about 30 % of this small file).
+  EXPECT_GT(refused, int(bytes.size()) / 2);
+  // No handle stays open after a refused file.
+  EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0);
 }
 
 // --- WriteDemo: input checks and atomicity ---------------------------------------------------

@@ -18,6 +18,7 @@ namespace autodig::training {
 namespace {
 
 constexpr const char* kQposPath = "/observations/qpos";
+constexpr const char* kQvelPath = "/observations/qvel";
 constexpr const char* kActionPath = "/action";
 constexpr const char* kImagesGroup = "/observations/images";
 constexpr int kGzipLevel = 4;
@@ -41,6 +42,26 @@ class QuietHdf5 {
   H5E_auto2_t func_ = nullptr;
   void* data_ = nullptr;
 };
+
+// What the last failed libhdf5 call found, the innermost two messages of its error stack
+// (e.g. "truncated file: eof = ..." or "incorrect metadata checksum after all read attempts"),
+// as " (HDF5: ...)"; "" when the stack is empty (the failure was ours, not libhdf5's).
+herr_t CollectHdf5Error(unsigned /*n*/, const H5E_error2_t* err, void* data) {
+  auto* out = static_cast<std::vector<std::string>*>(data);
+  if (err->desc && *err->desc && out->size() < 2 &&
+      std::find(out->begin(), out->end(), err->desc) == out->end())
+    out->push_back(err->desc);
+  return 0;
+}
+
+std::string Hdf5Detail() {
+  std::vector<std::string> messages;
+  if (H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, CollectHdf5Error, &messages) < 0 || messages.empty())
+    return "";
+  std::string s = " (HDF5: " + messages[0];
+  for (std::size_t i = 1; i < messages.size(); ++i) s += "; " + messages[i];
+  return s + ")";
+}
 
 // One HDF5 identifier, closed by its own close function.
 class Id {
@@ -134,10 +155,26 @@ void CheckEpisode(const DemoEpisode& e) {
     if (!std::isfinite(v)) bad(name, "expected a finite value");
 }
 
+// h5py's boolean type: enum of int8 {FALSE = 0, TRUE = 1}; H5I_INVALID_HID on failure.
+hid_t BoolType() {
+  const hid_t t = H5Tenum_create(H5T_NATIVE_INT8);
+  if (t < 0) return t;
+  const std::int8_t f = 0, v = 1;
+  if (H5Tenum_insert(t, "FALSE", &f) < 0 || H5Tenum_insert(t, "TRUE", &v) < 0) {
+    H5Tclose(t);
+    return H5I_INVALID_HID;
+  }
+  return t;
+}
+
 struct Writer {
   std::string path;  // the final path (for messages)
   void Check(bool ok, const std::string& what) const {
-    if (!ok) throw std::runtime_error(path + ": cannot write " + what + " (HDF5 error)");
+    if (!ok) {
+      const std::string detail = Hdf5Detail();
+      throw std::runtime_error(path + ": cannot write " + what +
+                               (detail.empty() ? " (HDF5 error)" : detail));
+    }
   }
   void Check(herr_t r, const std::string& what) const { Check(r >= 0, what); }
 
@@ -147,19 +184,20 @@ struct Writer {
     return g;
   }
 
+  // Chunked (one chunk per frame for images, one for the whole dataset otherwise) so that
+  // every chunk carries a Fletcher-32 checksum: a damaged value is a read error, not a number.
   void Dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
-               hid_t file_type, hid_t mem_type, const void* data, bool chunk_frames) const {
+               hid_t file_type, hid_t mem_type, const void* data, bool frames) const {
     Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
     Check(space.ok(), name + " dataspace");
     Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     Check(dcpl.ok(), name + " properties");
-    if (chunk_frames) {
-      std::vector<hsize_t> chunk = dims;
-      chunk[0] = 1;
-      Check(H5Pset_chunk(dcpl.get(), int(chunk.size()), chunk.data()), name + " chunking");
-      if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0)
-        Check(H5Pset_deflate(dcpl.get(), kGzipLevel), name + " compression");
-    }
+    std::vector<hsize_t> chunk = dims;
+    if (frames) chunk[0] = 1;
+    Check(H5Pset_chunk(dcpl.get(), int(chunk.size()), chunk.data()), name + " chunking");
+    if (frames && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0)
+      Check(H5Pset_deflate(dcpl.get(), kGzipLevel), name + " compression");
+    Check(H5Pset_fletcher32(dcpl.get()), name + " checksum");
     Id ds(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
                      H5P_DEFAULT),
           H5Dclose);
@@ -176,14 +214,25 @@ struct Writer {
     Check(H5Awrite(attr.get(), mem_type, value), std::string("attribute ") + name);
   }
 
-  // Variable-length UTF-8 string (h5py reads it as str).
+  // A boolean as h5py stores numpy.bool_ (an enum of int8, FALSE = 0, TRUE = 1): h5py reads it
+  // back as numpy.bool_, as ACT's recorder writes root.attrs['sim'].
+  void Bool(hid_t obj, const char* name, bool value) const {
+    Id type(BoolType(), H5Tclose);
+    Check(type.ok(), std::string("attribute ") + name);
+    const std::int8_t v = value ? 1 : 0;
+    Scalar(obj, name, type.get(), type.get(), &v);
+  }
+
+  // Fixed-length, NUL-terminated UTF-8 string (h5py reads it as bytes). Not variable-length:
+  // those live in the global heap, which has no checksum, and libhdf5 1.10 can loop forever
+  // on a damaged global heap; a fixed-length value sits in the checksummed object header.
   void String(hid_t obj, const char* name, const std::string& value) const {
     Id type(H5Tcopy(H5T_C_S1), H5Tclose);
     Check(type.ok(), std::string("attribute ") + name);
-    Check(H5Tset_size(type.get(), H5T_VARIABLE), std::string("attribute ") + name);
+    Check(H5Tset_size(type.get(), value.size() + 1), std::string("attribute ") + name);
+    Check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), std::string("attribute ") + name);
     Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), std::string("attribute ") + name);
-    const char* p = value.c_str();
-    Scalar(obj, name, type.get(), type.get(), &p);
+    Scalar(obj, name, type.get(), type.get(), value.c_str());
   }
 };
 
@@ -205,13 +254,21 @@ struct Reader {
   std::string path;
   hid_t file = H5I_INVALID_HID;
 
+  // Throws "<path>: <where>: <what>", with libhdf5's own finding when a libhdf5 call failed.
   [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
-    throw std::runtime_error(path + ": " + where + ": " + what);
+    throw std::runtime_error(path + ": " + where + ": " + what + Hdf5Detail());
+  }
+
+  // Whether the root group has attribute `name`; a lookup that fails is a damaged file.
+  bool HasAttribute(const char* name) const {
+    const htri_t exists = H5Aexists(file, name);
+    if (exists < 0)
+      Fail(std::string("attribute ") + name, "cannot be looked up (file corrupt or truncated)");
+    return exists > 0;
   }
 
   Id Attribute(const char* name) const {
-    const htri_t exists = H5Aexists(file, name);
-    if (exists <= 0)
+    if (!HasAttribute(name))
       Fail(std::string("attribute ") + name, "expected it on the root group, missing");
     Id a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
     if (!a.ok()) Fail(std::string("attribute ") + name, "cannot be opened");
@@ -260,6 +317,24 @@ struct Reader {
     return v;
   }
 
+  // h5py's numpy.bool_ (enum of int8 FALSE/TRUE) or an integer 0 or 1 (ACT's `sim`).
+  bool Bool(const char* name) const {
+    Id a = Attribute(name);
+    Id type(H5Aget_type(a.get()), H5Tclose);
+    const H5T_class_t c = type.ok() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    if (c == H5T_ENUM) {
+      Id mem(BoolType(), H5Tclose);
+      std::int8_t v = 0;
+      if (!mem.ok() || H5Aread(a.get(), mem.get(), &v) < 0 || (v != 0 && v != 1))
+        Fail(std::string("attribute ") + name, "expected a boolean (enum FALSE/TRUE)");
+      return v == 1;
+    }
+    long long v = 0;
+    if (c != H5T_INTEGER || H5Aread(a.get(), H5T_NATIVE_LLONG, &v) < 0 || (v != 0 && v != 1))
+      Fail(std::string("attribute ") + name, "expected a boolean (true/false or 0/1)");
+    return v == 1;
+  }
+
   std::uint64_t Unsigned(const char* name) const {
     Id a = Attribute(name);
     Id type(H5Aget_type(a.get()), H5Tclose);
@@ -282,16 +357,18 @@ struct Reader {
   Id Open(const std::string& name, H5T_class_t cls, bool uint8, int rank,
           std::vector<hsize_t>* dims) const {
     const std::string expected_type = uint8 ? "uint8" : "float";
-    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0)
-      Fail(name, "expected a " + expected_type + " dataset, missing");
+    if (!Exists(name)) Fail(name, "expected a " + expected_type + " dataset, missing");
     Id ds(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
-    if (!ds.ok()) Fail(name, "expected a " + expected_type + " dataset, not a dataset");
+    if (!ds.ok())
+      Fail(name, "expected a " + expected_type +
+                     " dataset, cannot open it (not a dataset, or the file is damaged)");
     Id type(H5Dget_type(ds.get()), H5Tclose);
     bool type_ok = type.ok() && H5Tget_class(type.get()) == cls;
     if (type_ok && uint8)
       type_ok = H5Tget_size(type.get()) == 1 && H5Tget_sign(type.get()) == H5T_SGN_NONE;
     if (!type_ok) Fail(name, "expected " + expected_type + " elements");
     Id space(H5Dget_space(ds.get()), H5Sclose);
+    if (!space.ok()) Fail(name, "cannot read its shape (file corrupt or truncated)");
     const int r = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
     if (r != rank)
       Fail(name, "expected rank " + std::to_string(rank) + ", got " + std::to_string(r));
@@ -300,8 +377,16 @@ struct Reader {
     return ds;
   }
 
+  // Whether `name` (an absolute path) exists; a lookup that fails is a damaged file. Checks
+  // each parent first, as H5Lexists requires.
   bool Exists(const std::string& name) const {
-    return H5Lexists(file, name.c_str(), H5P_DEFAULT) > 0;
+    for (std::size_t slash = name.find('/', 1);; slash = name.find('/', slash + 1)) {
+      const std::string prefix = name.substr(0, slash);
+      const htri_t r = H5Lexists(file, prefix.c_str(), H5P_DEFAULT);
+      if (r < 0) Fail(prefix, "cannot be looked up (file corrupt or truncated)");
+      if (r == 0) return false;
+      if (slash == std::string::npos) return true;
+    }
   }
 };
 
@@ -314,9 +399,19 @@ void WriteDemo(const std::string& path, const DemoEpisode& e) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const Writer w{path};
   try {
-    Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file.ok())
-      throw std::runtime_error(path + ": cannot create temp file " + tmp + " (HDF5 error)");
+    // The HDF5 1.10 file format: checksums on all metadata (superblock, object headers, chunk
+    // indexes), so that a damaged file is refused on reading; readable by HDF5 >= 1.10 (any
+    // h5py built on it, as Debian 12's and the PyPI wheels are).
+    Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    w.Check(fapl.ok(), "file (access properties)");
+    w.Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110),
+            "file (format version bounds)");
+    Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    if (!file.ok()) {
+      const std::string detail = Hdf5Detail();
+      throw std::runtime_error(path + ": cannot create temp file " + tmp +
+                               (detail.empty() ? " (HDF5 error)" : detail));
+    }
     const hsize_t t = hsize_t(e.steps());
     {
       Id obs = w.Group(file.get(), "observations");
@@ -325,9 +420,13 @@ void WriteDemo(const std::string& path, const DemoEpisode& e) {
                 H5T_NATIVE_UINT8, e.images.data(), /*chunk_frames=*/true);
       w.Dataset(obs.get(), "qpos", {t, hsize_t(kDemoProprioDim)}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
                 e.qpos.data(), false);
+      const std::vector<float> qvel = DemoQvel(e);
+      w.Dataset(obs.get(), "qvel", {t, hsize_t(kDemoQvelDim)}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                qvel.data(), false);
     }
     w.Dataset(file.get(), "action", {t, hsize_t(kDemoActionDim)}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
               e.actions.data(), false);
+    w.Bool(file.get(), "sim", e.sim);
     w.String(file.get(), "schema", kDemoSchema);
     w.String(file.get(), "camera", e.camera);
     const std::pair<const char*, double> numbers[] = {{"control_period_s", e.control_period_s},
@@ -358,10 +457,15 @@ DemoEpisode ReadDemo(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw std::runtime_error(path + ": expected an episode file, not found");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  const std::string size_text = ec ? std::string("size unknown") : std::to_string(size) + " bytes";
   if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw std::runtime_error(path + ": expected an HDF5 file, got something else");
+    throw std::runtime_error(path + ": expected an HDF5 file, got something else (" + size_text +
+                             ", no HDF5 signature: truncated or not an episode)");
   Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw std::runtime_error(path + ": cannot open as HDF5");
+  if (!file.ok())
+    throw std::runtime_error(path + ": expected a readable HDF5 file, cannot open it (" +
+                             size_text + "; corrupt or truncated)" + Hdf5Detail());
   const Reader r{path, file.get()};
 
   const std::string schema = r.String("schema");
@@ -381,6 +485,9 @@ DemoEpisode ReadDemo(const std::string& path) {
   e.surface_z = r.Number("surface_z");
   e.payload_kg = r.Number("payload_kg");
   e.seed = r.Unsigned("seed");
+  // Files written before the `sim` attribute and /observations/qvel existed were all simulated.
+  const bool has_sim = r.HasAttribute("sim");
+  e.sim = has_sim ? r.Bool("sim") : true;
 
   if (!r.Exists("/observations")) r.Fail("/observations", "expected a group, missing");
   if (!r.Exists(kImagesGroup)) r.Fail(kImagesGroup, "expected a group, missing");
@@ -389,6 +496,10 @@ DemoEpisode ReadDemo(const std::string& path) {
   Id images = r.Open(image_path, H5T_INTEGER, true, 4, &idims);
   Id qpos = r.Open(kQposPath, H5T_FLOAT, false, 2, &qdims);
   Id action = r.Open(kActionPath, H5T_FLOAT, false, 2, &adims);
+  std::vector<hsize_t> vdims;
+  Id qvel;  // optional (older files lack it); when present it must be qpos's velocity columns
+  if (r.Exists(kQvelPath)) qvel = r.Open(kQvelPath, H5T_FLOAT, false, 2, &vdims);
+  e.lacks_act_fields = !has_sim || !qvel.ok();
 
   if (adims[0] == 0) r.Fail(kActionPath, "expected at least one step, got shape [0, ...]");
   if (adims[1] != hsize_t(kDemoActionDim))
@@ -404,6 +515,9 @@ DemoEpisode ReadDemo(const std::string& path) {
     r.Fail(image_path, "expected shape [" + std::to_string(t) +
                            ", H, W, 3] (T of /action, H and W in 1..32768), got " +
                            ShapeString(idims));
+  if (qvel.ok() && (vdims[0] != t || vdims[1] != hsize_t(kDemoQvelDim)))
+    r.Fail(kQvelPath, "expected shape [" + std::to_string(t) + ", " + std::to_string(kDemoQvelDim) +
+                          "] (T of /action), got " + ShapeString(vdims));
   e.height = int(idims[1]);
   e.width = int(idims[2]);
 
@@ -416,6 +530,10 @@ DemoEpisode ReadDemo(const std::string& path) {
     r.Fail(kQposPath, "cannot read the data");
   if (H5Dread(action.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.actions.data()) < 0)
     r.Fail(kActionPath, "cannot read the data");
+  std::vector<float> qvel_values(qvel.ok() ? std::size_t(t) * kDemoQvelDim : 0);
+  if (qvel.ok() &&
+      H5Dread(qvel.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, qvel_values.data()) < 0)
+    r.Fail(kQvelPath, "cannot read the data");
 
   for (std::size_t i = 0; i < e.qpos.size(); ++i)
     if (!std::isfinite(e.qpos[i]))
@@ -427,7 +545,24 @@ DemoEpisode ReadDemo(const std::string& path) {
       r.Fail(kActionPath, "expected finite values in [-1, 1], got " + std::to_string(e.actions[i]) +
                               " at [" + std::to_string(i / kDemoActionDim) + ", " +
                               std::to_string(i % kDemoActionDim) + "]");
+  for (std::size_t i = 0; i < qvel_values.size(); ++i) {
+    const int step = int(i / kDemoQvelDim), k = int(i % kDemoQvelDim);
+    const float want = e.qvel_at(step, k);
+    // Exact equality (NaN cannot occur: qpos is finite).
+    if (!(qvel_values[i] == want))
+      r.Fail(kQvelPath, "expected qpos column " + std::to_string(kDemoQvelColumns[k]) + " (" +
+                            std::to_string(want) + ") at [" + std::to_string(step) + ", " +
+                            std::to_string(k) + "], got " + std::to_string(qvel_values[i]));
+  }
   return e;
+}
+
+std::vector<float> DemoQvel(const DemoEpisode& e) {
+  std::vector<float> v;
+  v.reserve(std::size_t(e.steps()) * kDemoQvelDim);
+  for (int t = 0; t < e.steps(); ++t)
+    for (int k = 0; k < kDemoQvelDim; ++k) v.push_back(e.qvel_at(t, k));
+  return v;
 }
 
 std::string DemoFileName(int index) {

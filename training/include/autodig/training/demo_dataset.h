@@ -13,8 +13,12 @@
 namespace autodig::training {
 
 // Writes `episode` to `path` atomically (`path`.tmp.<pid>, flushed and fsync'ed, then renamed):
-// a reader never sees a partial file, and a failed write leaves an earlier file intact. Images
-// are stored gzip-compressed in one chunk per frame (transparent to h5py and to ReadDemo).
+// a reader never sees a partial file, and a failed write leaves an earlier file intact. Writes
+// what ACT's reference loader reads (demo.h): the images, qpos, qvel (DemoQvel) and action
+// datasets and the `sim` attribute, besides our own attributes. The file is in the HDF5 1.10
+// format (checksummed metadata) and every dataset carries Fletcher-32 checksums, so that damage
+// is found on reading; images are stored gzip-compressed in one chunk per frame (transparent to
+// h5py and to ReadDemo).
 // Throws std::invalid_argument naming the field when the episode is inconsistent (sizes that
 // do not match steps x shape, non-finite values, actions outside [-1, 1], no steps) and
 // std::runtime_error naming the path when the file cannot be written.
@@ -23,9 +27,15 @@ void WriteDemo(const std::string& path, const DemoEpisode& episode);
 // Reads and validates one episode: the schema attribute (kDemoSchema), the camera attribute and
 // its image dataset (uint8 [T, H, W, 3]), /observations/qpos (float [T, 11]) and /action (float
 // [T, 4]) with one T > 0, finite values, actions within [-1, 1], control_period_s > 0 and the
-// metadata attributes. Throws std::runtime_error "<path>: <dataset or attribute>: expected ...,
-// got ..." on the first problem.
+// metadata attributes; /observations/qvel (float [T, 4], equal to qpos's kDemoQvelColumns) and
+// the `sim` attribute (boolean) when present (files written before they existed lack them and
+// read as sim = true). Throws std::runtime_error "<path>: <dataset or attribute>: expected ...,
+// got ..." on the first problem; a truncated or damaged file (a failed checksum, a short file)
+// is such an error too, with libhdf5's finding appended as "(HDF5: ...)".
 DemoEpisode ReadDemo(const std::string& path);
+
+// The /observations/qvel rows of `episode`: steps x kDemoQvelDim, qpos's kDemoQvelColumns.
+std::vector<float> DemoQvel(const DemoEpisode& episode);
 
 // File name of episode `index` (0-based): "episode_000042.hdf5".
 std::string DemoFileName(int index);
