@@ -7,6 +7,7 @@ PACKAGES=(
   libmujoco-dev libqhull-dev libosmesa6-dev libhdf5-dev
   libgtest-dev libbenchmark-dev
   libtorch-dev libopenblas0-openmp
+  python3-h5py
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
