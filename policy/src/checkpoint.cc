@@ -65,6 +65,11 @@ std::string_view UnframePayload(std::string_view bytes, const char (&magic)[8],
                                 std::uint32_t version, const std::string& name,
                                 const std::string& kind, const std::string& version_label) {
   constexpr std::size_t kHeader = 8 + 4 + 8;
+  // Shorter than the magic but the start of it: a file cut short (an empty one included).
+  if (bytes.size() < 8 && std::memcmp(bytes.data(), magic, bytes.size()) == 0)
+    throw CheckpointError(name + ": truncated (" + std::to_string(bytes.size()) +
+                          " bytes, not even the 8-byte magic of an autodig " + kind +
+                          "; bad magic)");
   if (bytes.size() < 8 || std::memcmp(bytes.data(), magic, 8) != 0)
     throw CheckpointError(name + ": not an autodig " + kind + " (bad magic)");
   ByteReader h(bytes.substr(8), name);

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "autodig/act/act_checkpoint.h"
 #include "autodig/act/act_net.h"
@@ -131,6 +134,72 @@ TEST(ActCheckpoint, CorruptTruncatedAndForeignFilesAreClearErrors) {
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
+}
+
+// Every truncation and every flipped byte of the frame (magic, version, size, checksum) and of
+// a spread of payload bytes: refused with a CheckpointError that names the file and the problem,
+// through the file as the policy, the trainer's resume and `eval act` read it.
+TEST(ActCheckpoint, EveryTruncationAndFlippedByteIsRefusedNamingTheFile) {
+  const std::string path = TempPath("damaged.ckpt");
+  const std::string bytes = EncodeActCheckpoint(RandomCheckpoint(TinyModel()));
+  const std::size_t n = bytes.size();
+  auto expect_refused = [&](std::string_view damaged, const std::string& what,
+                            std::initializer_list<const char*> problems) {
+    std::string msg;
+    try {
+      if (damaged.size() == n) {  // a flip: through the file
+        core::WriteFileAtomic(path, std::string(damaged));
+        ReadActCheckpoint(path);
+      } else {  // a truncation: the same decoder, without a file per length
+        DecodeActCheckpoint(damaged, path);
+      }
+      ADD_FAILURE() << what << ": accepted";
+      return msg;
+    } catch (const CheckpointError& e) {
+      msg = e.what();
+    }
+    EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << what << ": " << msg;
+    bool named = false;
+    for (const char* p : problems) named = named || msg.find(p) != std::string::npos;
+    EXPECT_TRUE(named) << what << ": " << msg;
+    return msg;
+  };
+  // Every length short of the whole file.
+  for (std::size_t cut = 0; cut < n; ++cut) {
+    const std::string msg = expect_refused(std::string_view(bytes).substr(0, cut),
+                                           "cut to " + std::to_string(cut), {"truncated"});
+    if (cut == 0 || cut == 5 || cut == 10 || cut == n / 2)
+      std::printf("cut to %zu of %zu bytes: %s\n", cut, n, msg.c_str());
+  }
+  // A few lengths through the file itself, and one that is too long.
+  for (std::size_t cut : {std::size_t(0), std::size_t(7), std::size_t(19), n / 3, n - 1}) {
+    core::WriteFileAtomic(path, bytes.substr(0, cut));
+    try {
+      ReadActCheckpoint(path);
+      ADD_FAILURE() << "file cut to " << cut << " accepted";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+  }
+  // Flipped bytes: all of the 20-byte header and the 8-byte checksum, 400 spread over the
+  // payload.
+  std::vector<std::size_t> offsets;
+  for (std::size_t i = 0; i < 20; ++i) offsets.push_back(i);
+  for (std::size_t k = 0; k < 400; ++k) offsets.push_back(20 + k * (n - 28) / 400);
+  for (std::size_t i = n - 8; i < n; ++i) offsets.push_back(i);
+  std::map<std::string, int> kinds;
+  for (std::size_t i : offsets) {
+    std::string damaged = bytes;
+    damaged[i] = char(damaged[i] ^ 0x5A);
+    const std::string msg =
+        expect_refused(damaged, "byte " + std::to_string(i) + " flipped",
+                       {"bad magic", "format version", "truncated", "trailing bytes", "checksum"});
+    ++kinds[msg.substr(std::min(msg.size(), path.size() + 2), 40)];
+  }
+  std::printf("%zu flipped bytes of %zu, all refused:\n", offsets.size(), n);
+  for (const auto& [k, count] : kinds) std::printf("  %4d x  %s...\n", count, k.c_str());
+  std::filesystem::remove(path);
 }
 
 TEST(ActCheckpoint, WrongTensorsAndNonFiniteWeightsAreRejected) {

@@ -109,7 +109,7 @@ TEST_F(CheckpointFileTest, Truncated) {
   std::string b = EncodeCheckpoint(Sample());
   for (std::size_t cut : {std::size_t(4), std::size_t(15), b.size() / 2, b.size() - 1}) {
     Write(Path("t.bin"), b.substr(0, cut));
-    ExpectError(Path("t.bin"), cut < 8 ? "bad magic" : "truncated");
+    ExpectError(Path("t.bin"), "truncated");  // cut < 8 too: the start of the magic
   }
 }
 
