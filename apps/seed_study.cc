@@ -87,6 +87,7 @@ SeedResult EvaluateSeed(const TrackerTrainConfig& cfg, const SeedStudyOptions& o
     mission::SchedulerConfig sc;
     sc.scoops = opt.mission_scoops;
     const mission::MissionReport rep = site.Run(sc, selector.get(), /*print_stages=*/false);
+    PrintMissionReport(rep, sc.scoops);
     int done = 0;
     double kg = 0, lost = 0, cycle = 0;
     for (const auto& r : rep.scoops)

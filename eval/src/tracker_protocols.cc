@@ -266,12 +266,13 @@ struct Axes {
   int py(double y) const {
     return r.y + r.height - int(std::lround((y - y0) / (y1 - y0) * r.height));
   }
-  void Draw(cv::Mat& img, const std::string& xlabel, const std::string& ylabel, int digits) const {
+  void Draw(cv::Mat& img, const std::string& xlabel, const std::string& ylabel, int digits,
+            int x_digits = 1) const {
     for (int i = 0; i <= 2; ++i) {
       const double y = y0 + 0.5 * i * (y1 - y0), x = x0 + 0.5 * i * (x1 - x0);
       cv::line(img, {r.x, py(y)}, {r.x + r.width, py(y)}, kGridC, 1);
       Text(img, Num(y, digits), {r.x - 42, py(y) + 4}, 0.38);
-      Text(img, Num(x, 1), {px(x) - 10, r.y + r.height + 14}, 0.38);
+      Text(img, Num(x, x_digits), {px(x) - 12, r.y + r.height + 14}, 0.38);
     }
     cv::rectangle(img, r, kFrame, 1);
     Text(img, ylabel, {r.x, r.y - 5}, 0.4);
@@ -329,7 +330,7 @@ void WriteMotionPng(const MotionResult& res, const std::string& path, const std:
     const double rc = 0.5 * (r0 + r1), zc = 0.5 * (z0 + z1);
     Axes s{{940, y, row_h - 55, row_h - 55}, rc - span / 2, rc + span / 2, zc - span / 2,
            zc + span / 2};
-    s.Draw(img, "radial [m]", "tip path (height [m])", 2);
+    s.Draw(img, "radial [m]", "tip path (height [m])", 2, 2);
     for (const auto* tr : {&b, &a}) {
       std::vector<double> xs, zs;
       for (const auto& q : tr->tip) xs.push_back(radial(q)), zs.push_back(q.z());

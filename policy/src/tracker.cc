@@ -83,8 +83,15 @@ bool BuildTrackerObservation(const TrackerObsConfig& cfg, const core::MachineSta
   const int last = int(task.points.size()) - 1;
   const int cur = progress.target_index();
   const int idx[3] = {cur, std::min(cur + 1, last), last};
-  for (int j : idx)
-    for (int i = 0; i < 3; ++i) o[k++] = (task.points[j][i] - s.tip_pos_m[i]) / cfg.position_norm_m;
+  for (int n = 0; n < 3; ++n) {
+    const Eigen::Vector3d e = task.points[idx[n]] - s.tip_pos_m;
+    const double d = e.norm();
+    const double gain = n == 0 && cfg.tracked_error_scale_m > 0
+                            ? (d > 1e-12 ? std::tanh(d / cfg.tracked_error_scale_m) / d
+                                         : 1.0 / cfg.tracked_error_scale_m)
+                            : 1.0 / cfg.position_norm_m;
+    for (int i = 0; i < 3; ++i) o[k++] = e[i] * gain;
+  }
   o[k++] = progress.progress(task);
   o[k++] = std::min(progress.path_distance() / cfg.tube_norm_m, 10.0);
   o[k++] = cur == last ? 1.0 : 0.0;

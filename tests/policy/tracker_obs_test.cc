@@ -71,10 +71,31 @@ TEST_F(TrackerObsTest, TipPositionAndVelocity) {
 TEST_F(TrackerObsTest, ErrorsToTheTrackedTheNextAndTheFinalWaypoint) {
   const Eigen::Vector3d tip(0.9, 0.0, -0.24);
   const int idx[3] = {1, 2, 2};
+  // The tracked waypoint's error compressed to tanh(|e| / 0.1) along e; the others / 1.5.
+  const Eigen::Vector3d e1 = task.points[1] - tip;
+  const double g1 = std::tanh(e1.norm() / 0.10) / e1.norm();
   for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 3; ++i)
-      EXPECT_NEAR(o[15 + 3 * j + i], (task.points[std::size_t(idx[j])][i] - tip[i]) / 1.5, 1e-6)
+    for (int i = 0; i < 3; ++i) {
+      const double e = task.points[std::size_t(idx[j])][i] - tip[i];
+      EXPECT_NEAR(o[15 + 3 * j + i], j == 0 ? e * g1 : e / 1.5, 1e-6)
           << "error vector " << j << " component " << i;
+    }
+}
+
+TEST_F(TrackerObsTest, TrackedErrorIsLinearNearTheWaypointAndAUnitVectorFarAway) {
+  task.points = {{0.9, 0.0, -0.24}, {0.9, 0.02, -0.24}, {0.9, 0.02, -0.24}};
+  task.intermediate_tol_m = task.endpoint_tol_m = 0.001;
+  progress.Reset(task, s.tip_pos_m);
+  ASSERT_TRUE(BuildTrackerObservation(cfg, s, task, progress, 0.5, {0, 0, 0, 0}, o));
+  EXPECT_NEAR(o[16], std::tanh(0.2), 1e-6);  // 2 cm: 0.197, almost 2 cm / 10 cm
+  task.points = {{0.9, 0.0, -0.24}, {0.9, 3.0, -0.24}, {0.9, 3.0, -0.24}};
+  progress.Reset(task, s.tip_pos_m);
+  ASSERT_TRUE(BuildTrackerObservation(cfg, s, task, progress, 0.5, {0, 0, 0, 0}, o));
+  EXPECT_NEAR(o[16], 1.0, 1e-6);       // 3 m: the direction only
+  EXPECT_NEAR(o[22], 3.0 / 1.5, 1e-6);  // the final waypoint's error stays linear
+  cfg.tracked_error_scale_m = 0;        // linear
+  ASSERT_TRUE(BuildTrackerObservation(cfg, s, task, progress, 0.5, {0, 0, 0, 0}, o));
+  EXPECT_NEAR(o[16], 2.0, 1e-6);
 }
 
 TEST_F(TrackerObsTest, ProgressTubeTerminalFlagAndTask) {

@@ -78,6 +78,11 @@ struct TrackerObsConfig {
   double pitch_norm_rad = 3.141592653589793;
   double pitch_rate_norm_radps = 3.141592653589793;  // 180 deg/s
   double tube_norm_m = 0.04;                         // tube deviation d_path / 0.04
+  // The error to the tracked waypoint, compressed: e / |e| * tanh(|e| / scale), so the last
+  // centimetres of a 2-cm stop are as visible as the first metre is (2 cm: 0.20, 5 cm: 0.46,
+  // 30 cm: 0.995); its direction is kept at any distance, and the final waypoint's error stays
+  // linear (e / position_norm). 0: linear like the other two.
+  double tracked_error_scale_m = 0.10;
 };
 
 // Control periods of an episode and of its time limit: the episode's (at least 1) from
@@ -93,7 +98,8 @@ TrackerSteps TrackerStepsFor(double episode_s, double timeout_s, double period_s
 //          the limit of their direction with the sign of n (+ shortening), clamped
 //  [6..8]  sin(yaw), cos(yaw), yaw rate / limit
 //  [9..14] tip / position_norm, tip velocity / velocity_scale
-//  [15..23] errors (w - tip)/position_norm to the tracked, the next, and the final waypoint
+//  [15..23] errors (w - tip) to the tracked (compressed, tracked_error_scale_m), the next and
+//          the final waypoint (over position_norm)
 //  [24..26] path progress rho, tube deviation d_path/tube_norm (clamped to 10), terminal flag
 //  [27..28] task one-hot (approach, transport)
 //  [29]    episode progress in [0, 1]
