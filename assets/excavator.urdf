@@ -105,16 +105,25 @@
       <mass value="0.57"/>
       <inertia ixx="0.00404" iyy="0.00297" izz="0.00487" ixy="0" ixz="0" iyz="0"/>
     </inertial>
-    <!-- Bucket shell, the soil model's profile (assets/soil/default.yaml): floor from the
-         tooth tip T (0.20, 0) to the heel B (0.12, 0.10), back from B to the pivot J (x, z in
-         the bucket_link frame); the cavity is on +z. -->
+    <!-- Bucket shell, the soil model's profile (assets/soil/default.yaml; x, z in the
+         bucket_link frame): floor from the tooth tip T (0.20, 0) to the heel (0.172, 0.156),
+         heel to (0.120, 0.198), back to (0.075, 0.182), rear plate to the rear lip
+         (0.075, 0.125); the cavity is on +z and the mouth is level at pitch 135 deg. -->
     <collision name="bucket_floor">
-      <origin xyz="0.16 0 0.05" rpy="0 0.896 0"/>
-      <geometry><box size="0.128 0.25 0.01"/></geometry>
+      <origin xyz="0.186 0 0.078" rpy="0 1.393 0"/>
+      <geometry><box size="0.1585 0.25 0.01"/></geometry>
+    </collision>
+    <collision name="bucket_heel">
+      <origin xyz="0.146 0 0.177" rpy="0 0.679 0"/>
+      <geometry><box size="0.0668 0.25 0.01"/></geometry>
     </collision>
     <collision name="bucket_back">
-      <origin xyz="0.06 0 0.05" rpy="0 -0.695 0"/>
-      <geometry><box size="0.156 0.25 0.01"/></geometry>
+      <origin xyz="0.0975 0 0.190" rpy="0 -0.342 0"/>
+      <geometry><box size="0.0478 0.25 0.01"/></geometry>
+    </collision>
+    <collision name="bucket_rear">
+      <origin xyz="0.075 0 0.1535" rpy="0 1.571 0"/>
+      <geometry><box size="0.057 0.25 0.01"/></geometry>
     </collision>
   </link>
 

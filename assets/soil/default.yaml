@@ -19,10 +19,12 @@ material:                 # loose dry sand
   gravity: 9.81
 bucket:
   width: 0.25
-  # Side profile in bucket_link (x: pivot -> teeth, z: toward the cavity): T, heel B, pivot J.
-  profile_x: [0.20, 0.12, 0.0]
-  profile_z: [0.0, 0.10, 0.0]
-  heap_angle_deg: 45.0      # 1:1 heap (ISO 7451): heaped 5.0 L = 7.5 kg
+  # Side profile in bucket_link (x: pivot -> teeth, z: toward the cavity): T, heel, back,
+  # back, rear lip J. The mouth J-T is level at kinematic pitch 135 deg, the real machine's
+  # full-curl carry pitch (a guess: the real bucket's geometry is not published).
+  profile_x: [0.20, 0.172, 0.120, 0.075, 0.075]
+  profile_z: [0.0, 0.156, 0.198, 0.182, 0.125]
+  heap_angle_deg: 45.0      # 1:1 heap (ISO 7451): struck 3.03 L, heaped 4.99 L = 7.48 kg
   lip_samples: 10
   spill_time_constant: 0.2
   spill_offset: 0.0375

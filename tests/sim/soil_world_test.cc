@@ -69,12 +69,17 @@ TEST_F(SoilSimTest, BucketFrameAgreesWithUrdfKinematicsAndTheSoilProfile) {
       EXPECT_NEAR(tip, sim.machine().truth().tip[i], 1e-9);
     }
   }
-  // Cavity on +z: curled (bucket at its stroke end, pitch ~163 deg) the bucket holds nearly its
-  // heaped capacity, opened (Fixed Dump's pose) nothing.
+  // Cavity on +z, mouth level at the real machine's full curl: at the runtime's own test pose
+  // (MACHINE-FACTS: bucket 2.00713 rad, kinematic pitch ~140 deg, soil theta = pitch + 90 deg)
+  // the bucket holds nearly its heaped capacity, opened (Fixed Dump's pose) nothing.
   const double heaped = sim.soil().capacity().MaxVolume();
-  sim.machine().Reset(Strokes(0.50, -0.20, -0.89), 0.0);
-  EXPECT_GT(sim.soil().capacity().Volume(soil::SoilModel::Pitch(sim.BucketPoseNow())),
-            0.9 * heaped);
+  sim.machine().ResetJoints({0.85172, 1.82963, 2.00713, 0.3473});
+  const double theta = soil::SoilModel::Pitch(sim.BucketPoseNow());
+  EXPECT_NEAR(
+      std::remainder(theta - kin.Pitch(sim.machine().truth().q) - core::kPi / 2, 2 * core::kPi),
+      0.0, 1e-9);
+  EXPECT_NEAR(kin.Pitch(sim.machine().truth().q), core::DegToRad(140), core::DegToRad(2));
+  EXPECT_GT(sim.soil().capacity().Volume(theta), 0.95 * heaped);
   sim.machine().Reset(Strokes(-0.30, -0.20, 0.95), 0.0);
   EXPECT_LT(sim.soil().capacity().Volume(soil::SoilModel::Pitch(sim.BucketPoseNow())),
             0.05 * heaped);
@@ -178,13 +183,16 @@ TEST_F(SoilSimTest, CuttingLoadsTheBucketAndSlowsItsCylinder) {
   sim.machine().Reset(Strokes(0.55, 0.07, 0.90), 0.2);
   const std::int64_t total0 = sim.soil().Balance().total();
   const double dug_stroke = HoldManual(&sim, {0, 0, -0.5, 0}, 2.5);
-  EXPECT_GT(sim.soil().FillMass(), 1.0);  // measured 6.5 kg
-  EXPECT_GT(max_wrench_, 10.0);           // measured 89 N
-  EXPECT_GT(max_load_, 0.02);             // measured 0.073 of the bucket's stall load
+  EXPECT_GT(sim.soil().FillMass(), 1.0);  // measured 7.5 kg
+  EXPECT_GT(max_wrench_, 10.0);           // measured 194 N
+  EXPECT_GT(max_load_, 0.02);             // measured 0.057 of the bucket's stall load
   // A negative bucket action lengthens the cylinder (curls the bucket); the soil makes it
-  // lengthen less (dry loose sand).
+  // lengthen less (dry loose sand): measured 0.85 % less over the 2.5 s (35.8 vs 36.1 mm). The
+  // earlier triangular profile (mouth on bucket_link's x axis) gave 1.5 % less with 7.0 kg and
+  // 126 N; this cavity lies further from the pivot, so the rake and the payload's moment at this
+  // pose differ.
   ASSERT_GT(free_stroke, 0.0);
-  EXPECT_LT(std::abs(dug_stroke), 0.99 * std::abs(free_stroke));
+  EXPECT_LT(std::abs(dug_stroke), 0.995 * std::abs(free_stroke));
   EXPECT_EQ(sim.soil().Balance().total(), total0);
   EXPECT_GE(sim.timing().steps, 250);
   EXPECT_GT(sim.timing().contact_steps, 0);

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "autodig/soil/params.h"
+
 namespace autodig::soil {
 namespace {
 
@@ -63,6 +65,24 @@ TEST(Capacity, TableIsContinuousAndRated) {
   EXPECT_EQ(t.Volume(90 * kDeg), 0.0);
   // Wrapping.
   EXPECT_NEAR(t.Volume(-90 * kDeg + 2 * kPi), t.Volume(-90 * kDeg), 1e-12);
+}
+
+// The shipped profile (params.h, assets/soil/default.yaml) against the real machine: its
+// calibrated linkage curls the bucket to kinematic pitch 115-135 deg over the pile (theta =
+// pitch + 90 deg), and it carries ~7 kg per scoop, so the heaped load must stand there.
+TEST(Capacity, ShippedProfileHoldsTheHeapAtTheRealCarryPitch) {
+  const BucketParams b;
+  ASSERT_GE(b.profile_x.size(), 3u);
+  EXPECT_EQ(b.profile_x[0], 0.20);  // teeth at the URDF tool tip
+  EXPECT_EQ(b.profile_z[0], 0.0);
+  const CapacityTable t(BucketProfile{b.profile_x, b.profile_z}, b.width, b.heap_angle_deg * kDeg);
+  auto kg_at_pitch = [&](double pitch_deg) { return 1500 * t.Volume((pitch_deg + 90) * kDeg); };
+  EXPECT_NEAR(t.MaxVolume() * 1500, 7.5, 0.1);       // heaped (1:1), ~5 L
+  EXPECT_NEAR(t.MaxTheta(), -135 * kDeg, 1 * kDeg);  // level mouth: theta = 135 + 90 - 360 deg
+  EXPECT_GE(kg_at_pitch(130), 7.3);
+  EXPECT_GE(kg_at_pitch(140), 7.3);  // the runtime's full-curl test pose
+  EXPECT_GE(kg_at_pitch(115), 6.5);
+  EXPECT_EQ(kg_at_pitch(45), 0.0);  // opened for the dump it holds nothing
 }
 
 }  // namespace

@@ -19,6 +19,11 @@ V3 TipFromPivot(const BucketParams& b, const V3& pivot, double angle, double yaw
   const V3 off = PoseFromTip(b, 0, 0, 0, angle, yaw).pos;  // pivot - tip
   return {pivot[0] - off[0], pivot[1] - off[1], pivot[2] - off[2]};
 }
+// Angle of the floor's heel -> teeth direction below bucket_link's x axis (rad): at bucket
+// angle a the floor points at angle a + FloorOffset below the forward horizontal.
+double FloorOffset(const BucketParams& b) {
+  return -std::atan2(b.profile_z[0] - b.profile_z[1], b.profile_x[0] - b.profile_x[1]);
+}
 double CarryAngle(const SoilModel& m) {
   double a = m.capacity().MaxTheta() - 0.5 * kPi;  // theta = angle + 90 deg
   while (a < 0.5 * kPi) a += 2 * kPi;
@@ -100,10 +105,14 @@ std::vector<DigKeyframe> PenetrateDragCurl(const SoilModel& model, double x, dou
     k.x = x + s * rx, k.y = y + s * ry, k.z = z, k.angle = angle, k.yaw = yaw, k.speed = speed;
     return k;
   };
+  // The attack is set by the floor: it enters pointing 131 deg (49 deg rake) and ends the drag
+  // at 166 deg (14 deg rake) below the forward horizontal, whatever the profile (bucket angles
+  // 80 and 115 deg for a floor 51 deg below bucket_link's x axis).
+  const double off = FloorOffset(b), entry = 131 * kDeg - off, drag_end = 166 * kDeg - off;
   std::vector<DigKeyframe> keys;
-  keys.push_back(key(0.5 * drag, z0 + 0.03, 80 * kDeg, 0.1));
-  keys.push_back(key(0.5 * drag - 0.02, z0 - depth, 80 * kDeg, 0.03));
-  keys.push_back(key(-0.5 * drag, z0 - depth, 115 * kDeg, 0.045));
+  keys.push_back(key(0.5 * drag, z0 + 0.03, entry, 0.1));
+  keys.push_back(key(0.5 * drag - 0.02, z0 - depth, entry, 0.03));
+  keys.push_back(key(-0.5 * drag, z0 - depth, drag_end, 0.045));
   // Curl about the pivot (raised 5 cm) to the angle of largest retention.
   V3 pivot = PivotOf(b, keys.back());
   pivot[2] += 0.05;

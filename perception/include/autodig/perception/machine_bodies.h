@@ -21,9 +21,10 @@ struct MachineBodyConfig {
   double boom_radius_m = 0.065;
   // Stick box 0.35 x 0.06 x 0.08 m [m].
   double stick_radius_m = 0.05;
-  // Bucket shell (floor and back plates, 0.25 m wide) in the bucket_link frame [m].
-  std::array<double, 3> bucket_center_m{0.105, 0.0, 0.065};
-  std::array<double, 3> bucket_half_m{0.11, 0.13, 0.08};
+  // Bucket shell (floor, heel, back and rear plates, 0.25 m wide) and the pivot in the
+  // bucket_link frame: x -0.005..0.215, z -0.015..0.213 [m].
+  std::array<double, 3> bucket_center_m{0.105, 0.0, 0.099};
+  std::array<double, 3> bucket_half_m{0.11, 0.13, 0.114};
   // Cab box in the swing_link frame (origin on the swing axis, turns with the yaw) [m].
   std::array<double, 3> cab_center_m{-0.14, 0.05, -0.06};
   std::array<double, 3> cab_half_m{0.17, 0.15, 0.08};

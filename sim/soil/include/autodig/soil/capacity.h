@@ -2,8 +2,9 @@
 //
 // Frame: the bucket profile lives in the bucket_link x-z plane (see BucketParams). The pitch is
 // described by theta = atan2(up_z, up_x), where (up_x, up_z) is the world "up" direction seen in
-// the bucket frame's x-z plane. With the default profile, theta = -90 deg is the mouth level and
-// facing up (the curled, carrying pose), theta = +90 deg is fully inverted.
+// the bucket frame's x-z plane; theta = kinematic pitch + 90 deg. With the default profile,
+// theta = -135 deg (pitch 135 deg) is the mouth level and facing up (the curled, carrying pose),
+// theta = +45 deg is fully inverted.
 #pragma once
 
 #include <array>
@@ -11,7 +12,7 @@
 
 namespace autodig::soil {
 
-// A convex side profile: vertices from the teeth T (index 0) over the walls to the pivot J
+// A convex side profile: vertices from the teeth T (index 0) over the walls to the rear lip J
 // (last); the edge J -> T is the open mouth. Coordinates are bucket-frame (x, z), m.
 struct BucketProfile {
   std::vector<double> x, z;
@@ -24,7 +25,7 @@ struct BucketProfile {
   struct Section {
     double area = 0;                   // m^2
     std::array<double, 2> centroid{};  // bucket-frame (x, z), m
-    int spill_lip = 0;                 // 0: teeth T is the lower lip, 1: pivot J
+    int spill_lip = 0;                 // 0: teeth T is the lower lip, 1: rear lip J
   };
   Section Retained(double theta, double heap_angle, int columns = 800) const;
 };

@@ -58,17 +58,25 @@ struct MaterialParams {
 };
 
 // Bucket geometry and retention. The side profile is a convex polygon in the bucket_link frame
-// (x from the bucket pivot J toward the central tooth tip T at (0.2, 0, 0); y across the width,
+// (x from the bucket pivot toward the central tooth tip T at (0.2, 0, 0); y across the width,
 // z completing a right-handed frame), extruded over |y| <= width/2. Vertices run from the teeth
-// T (first) over the walls (floor T->heel B, back B->J) to the pivot J (last); the segment J->T
-// is the open mouth. The cavity lies on the +z side of J-T: it faces the machine when the bucket
-// is curled, and the mouth faces the machine while digging with the teeth down.
-// Default: T (0.2, 0), heel B (0.12, 0.10), J (0, 0): struck 2.5 L, heaped (1:1) 5.0 L, i.e.
-// 7.5 kg at 1500 kg/m^3.
+// T (first) over the walls (floor T->heel, back) to the rear lip J (last); the segment J->T is
+// the open mouth. The cavity lies on the +z side of the mouth.
+// Default: the mouth J-T is at 135 deg to bucket_link's x axis, so it is level (and the heaped
+// capacity largest) at kinematic bucket pitch 135 deg (soil theta -135 deg), the full-curl carry
+// pitch the real machine's linkage reaches over the pile (115-135 deg; its own runtime test pose
+// has 140 deg). A mouth level at pitch 180 deg (J on the x axis) held only ~3 kg at the reachable
+// pitches, against ~7 kg per scoop on the real machine. The real bucket's geometry is not
+// published; this is a plausible guess: T (0.20, 0), heel (0.172, 0.156), back (0.120, 0.198)
+// and (0.075, 0.182), rear lip J (0.075, 0.125). Floor T->heel at 80 deg to x (35 deg to the
+// mouth), i.e. 35 deg rake at a 65-deg entry pitch and level at 100 deg; mouth 0.177 m; struck
+// 3.03 L, heaped (1:1) 4.99 L, i.e. 7.48 kg at 1500 kg/m^3. The pivot sits 0.14 m above the
+// level mouth (the pin ears, not modelled).
 struct BucketParams {
   double width = 0.25;                                // m
-  std::vector<double> profile_x = {0.20, 0.12, 0.0};  // m, bucket_link x of T, ..., J
-  std::vector<double> profile_z = {0.0, 0.10, 0.0};   // m, bucket_link z of T, ..., J
+  // m, bucket_link x and z of T, ..., J
+  std::vector<double> profile_x = {0.20, 0.172, 0.120, 0.075, 0.075};
+  std::vector<double> profile_z = {0.0, 0.156, 0.198, 0.182, 0.125};
   // Heap slope used for retention: the ISO 7451 / SAE J296 excavator rating uses a 1:1 heap;
   // the side walls let the load stand steeper than the free repose angle.
   double heap_angle_deg = 45.0;
