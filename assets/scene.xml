@@ -76,6 +76,6 @@
     <general name="swing" joint="swing_joint" gainprm="20000" biastype="affine" biasprm="0 -20000 -1500"/>
     <general name="boom" joint="boom_joint" gainprm="20000" biastype="affine" biasprm="0 -20000 -1500"/>
     <general name="stick" joint="arm_joint" gainprm="6000" biastype="affine" biasprm="0 -6000 -200"/>
-    <general name="bucket" joint="bucket_joint" gainprm="300" biastype="affine" biasprm="0 -300 -8"/>
+    <general name="bucket" joint="bucket_joint" gainprm="2000" biastype="affine" biasprm="0 -2000 -50"/>
   </actuator>
 </mujoco>

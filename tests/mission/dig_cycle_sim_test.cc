@@ -169,15 +169,20 @@ TEST_F(DigCycleSimTest, FixedDigOnTheNominalPileCompletesAboveTheSurface) {
   ASSERT_EQ(o.cycle.dig_stages.size(), 3u);
 }
 
-// A pile 0.40 m above the floor brings the surface to Fixed Dig's entry: measured 3.70 kg
-// (Fixed Dig) vs 4.40 kg (reference dig, which follows the surface wherever it is).
-TEST_F(DigCycleSimTest, OnAHigherPileFixedDigCutsAndTheReferenceDigStillCollectsMore) {
+// A pile 0.40 m above the floor brings the surface to Fixed Dig's entry: it cuts and fills the
+// bucket (measured 7.0 kg weighed), where on the nominal pile it collects nothing. The reference
+// dig follows the surface wherever it is and weighs 5.7 kg here: its 165-deg curl lies past the
+// bucket's retention optimum (135 deg, SoilParams' profile), so it spills before the carry.
+// (With the earlier profile, level at 180 deg, the order was the other way: 4.40 vs 3.70 kg.)
+TEST_F(DigCycleSimTest, OnAHigherPileBothDigSkillsCutAndFill) {
   const Outcome ref = Run(DigMethod::kReferenceDig, 1, 0.40);
   const Outcome fix = Run(DigMethod::kFixedDig, 1, 0.40);
+  const Outcome nominal = Run(DigMethod::kFixedDig, 1);
   CheckWeighedCycle(ref, 7.5);
   CheckWeighedCycle(fix, 7.5);
-  EXPECT_GT(fix.scale, 3.0);  // measured 3.70 kg
-  EXPECT_GT(ref.scale, fix.scale);
+  EXPECT_GT(fix.scale, 5.6);  // measured 7.0 kg
+  EXPECT_GT(ref.scale, 4.5);  // measured 5.7 kg
+  EXPECT_GT(fix.scale, nominal.scale + 5.0);
 }
 
 TEST_F(DigCycleSimTest, RepeatedRunsAreDeterministic) {
