@@ -42,10 +42,20 @@ env:
   tasks:
     transport_probability: 0.5
     approach_pitch_deg: 70.0
+    # An approach's target pitch is drawn within +-30 deg of 70 (Table II holds the initial
+    # pitch); without it the policy had never seen a pitch target other than 70 and 180.
+    approach_pitch_spread_deg: 30.0
     transport_pitch_deg: 180.0
     intermediate_tol_m: 0.40
     endpoint_tol_m: 0.25
+    # Both tolerances scaled per episode by U(0.25, 1): trained only at 40/25 cm the tracker cut
+    # the corners a 10/5-cm task needs (held-out 10/5 cm: 59-79 % before, 93-96 % after).
+    tolerance_scale_min: 0.25
     precise_probability: 0.45
     precise_tol_m: 0.02
     precise_min_distance_m: 0.05
     precise_max_distance_m: 0.25
+    # The mission's own legs (pile <-> unloading point) as a share of episodes: off, because at
+    # 0.2 it cost Table II precision (seeds 1, 3: 5/5 and 5/5 -> 3/5 and 1/5) while P01-P10
+    # stayed 10/10 without it.
+    site_probability: 0.0

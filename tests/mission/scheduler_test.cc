@@ -94,7 +94,12 @@ TEST_F(SchedulerTest, RunsEveryStageInOrderWithConfirmedHandoffs) {
   ASSERT_EQ(rep.scoops.size(), 2u);
   EXPECT_EQ(skill.starts, 2);
   EXPECT_EQ(tared_, 2);
-  EXPECT_DOUBLE_EQ(rep.total_kg, 7.0 + 8.0);
+  // The scale is read twice a scoop: before the dump (what fell in on the way) and after it.
+  EXPECT_EQ(weighed_, 4);
+  EXPECT_DOUBLE_EQ(rep.scoops[0].scale_before_dump_kg, 7.0);
+  EXPECT_DOUBLE_EQ(rep.scoops[0].payload_kg, 8.0);
+  EXPECT_DOUBLE_EQ(rep.scoops[1].scale_before_dump_kg, 9.0);
+  EXPECT_DOUBLE_EQ(rep.total_kg, 8.0 + 10.0);
   const std::vector<std::string> expected{"1:select",    "1:approach", "1:dig",      "1:transport",
                                           "1:dump",      "2:select",   "2:approach", "2:dig",
                                           "2:transport", "2:dump"};

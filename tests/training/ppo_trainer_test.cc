@@ -104,7 +104,7 @@ TEST(PpoTrainerTest, LearnsToReachGoals) {
   EXPECT_EQ(png.rows, 640);
 
   // The exported deterministic policy works on held-out episodes.
-  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v1", 4, 2});
+  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v2", 4, 2});
   const double eval = EvaluatePolicy(mlp, 777, 200);
   std::printf("exported policy success on held-out episodes: %.3f\n", eval);
   EXPECT_GT(eval, 0.9);
@@ -161,7 +161,7 @@ TEST(PpoTrainerTest, PaperSizedExportMatchesTrainer) {
   std::printf("paper-sized update: rollout %.3f s, learn %.3f s (%.0f samples/s)\n", p.rollout_s,
               p.update_s, p.learner_samples_per_s);
   t.ExportPolicy(dir / "policy.bin");
-  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v1", 38, 4});
+  policy::Mlp mlp = policy::LoadPolicy(dir / "policy.bin", {"tracker_obs.v2", 38, 4});
   EXPECT_EQ(mlp.layer_sizes(), (std::vector<int>{38, 256, 256, 4}));
   std::vector<float> batch(env.observations(), env.observations() + 16 * 38), a_t(16 * 4);
   t.Act(batch.data(), 16, a_t.data());
@@ -309,7 +309,7 @@ TEST(PpoTrainerTest, CheckpointRoundTripRestoresEverything) {
   EXPECT_EQ(p.steps, 3 * 1024);
   EXPECT_EQ(p.update, 3);
   // A resume checkpoint is also a loadable policy.
-  EXPECT_NO_THROW(policy::LoadPolicy(dir / "a.bin", {"tracker_obs.v1", 4, 2}));
+  EXPECT_NO_THROW(policy::LoadPolicy(dir / "a.bin", {"tracker_obs.v2", 4, 2}));
 }
 
 TEST(PpoTrainerTest, ResumeRejectsMismatchedCheckpoints) {
@@ -338,7 +338,7 @@ TEST(PpoTrainerTest, ResumeRejectsMismatchedCheckpoints) {
   other_contract.contract_name = "dig_obs.v1";
   PpoTrainer c(cfg, &env, other_contract);
   expect_error(c, dir / "full.bin", "observation contract");
-  EXPECT_THROW(policy::LoadPolicy(dir / "export.bin", {"tracker_obs.v1", 38, 4}),
+  EXPECT_THROW(policy::LoadPolicy(dir / "export.bin", {"tracker_obs.v2", 38, 4}),
                policy::CheckpointError);
 }
 
