@@ -153,8 +153,21 @@ int MissionRun(const std::vector<std::string>& argv) {
     site.sim().soil().HeightImage(&after);
     const auto& t = site.sim().soil().terrain();
     const double z0 = t.floor_z() + site.soil_params().reset.level_height;
-    soil::WriteHeightPng(args.Get("png"), {site.heights_at_reset(), after}, t.nx(), t.ny(),
-                         z0 - 0.15, z0 + 0.08);
+    soil::HeightFigure fig;
+    fig.title = "mission run: " + std::to_string(sc.scoops) + " scoops, dig " + args.Get("dig") +
+                ", selector " + std::string(selector->name()) + ", pile " + args.Get("reset") +
+                " seed " + args.Get("seed") +
+                (site.rl() ? ", RL Tracker " + args.Get("policy") : ", scripted motion");
+    fig.panel_titles = {"pile at reset", "after the run"};
+    fig.x_min = t.x_min();
+    fig.y_min = t.y_min();
+    fig.cell = t.cell();
+    for (const auto& r : rep.scoops) {
+      if (r.target_found) fig.markers.push_back({r.target.x(), r.target.y()});
+      if (r.dig_s > 0) fig.crosses.push_back({r.dig_xy.x(), r.dig_xy.y()});
+    }
+    soil::WriteHeightFigurePng(args.Get("png"), {site.heights_at_reset(), after}, t.nx(), t.ny(),
+                               z0 - 0.15, z0 + 0.08, fig);
     std::printf("wrote %s (before | after)\n", args.Get("png").c_str());
   }
   if (args.Has("json"))

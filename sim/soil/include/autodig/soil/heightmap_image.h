@@ -1,6 +1,7 @@
 // Height images of the pile, to show that digging reshapes it (before/after PNGs).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -13,5 +14,20 @@ namespace autodig::soil {
 // std::runtime_error naming the path on failure.
 void WriteHeightPng(const std::string& path, const std::vector<std::vector<float>>& heights, int nx,
                     int ny, double z_lo, double z_hi, int scale = 6);
+
+// A labelled figure of the same maps: one panel per map, X [m] to the right and Y [m] up with
+// ticks, a colorbar in metres of height, each panel's title, and markers (a numbered circle at
+// each point of `markers`, an x at each point of `crosses`, in machine-frame metres) on every
+// panel after the first (the "after" panels).
+struct HeightFigure {
+  std::string title;
+  std::vector<std::string> panel_titles;
+  double x_min = 0, y_min = 0, cell = 0.025;  // the grid's corner and cell size [m]
+  std::vector<std::array<double, 2>> markers, crosses;
+  std::string marker_label = "selected targets", cross_label = "dig positions";
+};
+void WriteHeightFigurePng(const std::string& path, const std::vector<std::vector<float>>& heights,
+                          int nx, int ny, double z_lo, double z_hi, const HeightFigure& fig,
+                          int scale = 5);
 
 }  // namespace autodig::soil
