@@ -45,6 +45,10 @@ int EvalTracker(const std::vector<std::string>& argv) {
   args.Opt("policy", "runs/tracker/policy.bin", "policy checkpoint")
       .Opt("tasks", "", "task file (YAML, e.g. assets/tasks/p01_p10.yaml); default: random tasks")
       .Opt("episodes", "200", "random held-out episodes")
+      .Opt("tolerances", "",
+           "held-out tasks' intermediate and endpoint tolerance [m] (default: the "
+           "config's, the paper's 0.40 0.25; e.g. 0.10 0.05)",
+           2)
       .Opt("seed", "1000000007", "seed of the held-out tasks (disjoint from training seeds)")
       .Opt("config", core::AssetPath("training/tracker.yaml"), "environment config")
       .Opt("timeout", "60",
@@ -66,11 +70,31 @@ int EvalTracker(const std::vector<std::string>& argv) {
                   100 * r.terminal_error_m);
   } else {
     // Held-out tasks use the paper's task tolerances (intermediate 40 cm, endpoint 25 cm), or
-    // those of --config.
+    // those of --config, or --tolerances.
+    double inter = cfg.env.tasks.intermediate_tol_m, end = cfg.env.tasks.endpoint_tol_m;
+    if (args.Has("tolerances")) {
+      const auto t = args.GetAll("tolerances");
+      auto metres = [](const std::string& v) {
+        std::size_t used = 0;
+        double x = 0;
+        try {
+          x = std::stod(v, &used);
+        } catch (const std::logic_error&) {
+          used = 0;
+        }
+        if (used != v.size() || !(x > 0) || !std::isfinite(x))
+          throw std::invalid_argument("--tolerances: expected two positive distances [m], got '" +
+                                      v + "'");
+        return x;
+      };
+      inter = metres(t[0]);
+      end = metres(t[1]);
+    }
+    std::printf("held-out tasks at %.0f cm intermediate, %.0f cm endpoint tolerance\n", 100 * inter,
+                100 * end);
     const int n = int(args.GetInt("episodes"));
     Progress progress("eval tracker", double(n));
-    results = eval::RunHeldOut(cfg.env, mlp, n, std::uint64_t(args.GetInt("seed")),
-                               cfg.env.tasks.intermediate_tol_m, cfg.env.tasks.endpoint_tol_m,
+    results = eval::RunHeldOut(cfg.env, mlp, n, std::uint64_t(args.GetInt("seed")), inter, end,
                                [&](int done) { progress.Update(double(done)); });
     progress.Finish();
   }

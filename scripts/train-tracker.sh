@@ -28,6 +28,9 @@ elif [ ! -f "$OUT/policy.bin" ]; then
 fi
 echo "== held-out random tasks (intermediate 40 cm, endpoint 25 cm)"
 "$BIN" eval tracker --policy "$OUT/policy.bin" --episodes 200 --json "$OUT/eval_tracker.json"
+echo "== held-out random tasks (intermediate 10 cm, endpoint 5 cm)"
+"$BIN" eval tracker --policy "$OUT/policy.bin" --episodes 200 --tolerances 0.10 0.05 \
+  --json "$OUT/eval_tracker_tight.json"
 echo "== P01-P10 task file"
 "$BIN" eval tracker --policy "$OUT/policy.bin" --tasks assets/tasks/p01_p10.yaml --json "$OUT/eval_p01_p10.json"
 echo "== Table II: RL Tracker vs DLS"
