@@ -266,9 +266,10 @@ TEST(TrackerEnvTest, SiteLegsRunBetweenThePileAndTheUnloadingPoint) {
       EXPECT_GE(e.q0[a], lk.JointMin(core::Axis(a)) - 1e-9);
       EXPECT_LE(e.q0[a], lk.JointMax(core::Axis(a)) + 1e-9);
     }
-    if (transport)
+    if (transport) {
       EXPECT_LE(std::abs(core::AngleDiff(kin.Pitch(e.q0), core::kPi)),
                 core::kPi - core::DegToRad(t.site_carry_min_pitch_deg) + 1e-9);
+    }
   }
   EXPECT_GT(transports, 5);
   EXPECT_LT(transports, 35);
