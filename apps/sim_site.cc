@@ -36,7 +36,12 @@ void AddSimSiteOptions(Args* args) {
            "start, took ACT from 4.59 to 6.04 kg per cycle")
       .Opt("transport-tolerance", "0.1",
            "RL transport endpoint tolerance [m] (0: the planner's 0.25 m, a circle larger than "
-           "the truck bed: measured, 2.7 of 5.6-7.0 kg land in the truck)");
+           "the truck bed: measured, 2.7 of 5.6-7.0 kg land in the truck)")
+      .Opt("tracking-timeout", "0",
+           "time limit of an RL approach or transport [s]; 0: the trained episode (20 s). A "
+           "stage that ends there within the plan's 0.25 m goes on. The P01-P10 catalogs allow "
+           "60 s; measured with 60 here, seed 1's first approach stalled 5.6 cm short of the "
+           "5-cm tolerance for the whole 60 s");
 }
 
 SimSiteOptions SimSiteOptionsFrom(const Args& args) {
@@ -53,6 +58,9 @@ SimSiteOptions SimSiteOptionsFrom(const Args& args) {
   o.relief_cells = int(args.GetInt("relief-cells"));
   o.approach_tolerance_m = args.GetDouble("approach-tolerance");
   o.transport_tolerance_m = args.GetDouble("transport-tolerance");
+  o.tracking_timeout_s = args.GetDouble("tracking-timeout");
+  if (!(o.tracking_timeout_s >= 0))
+    throw std::invalid_argument("--tracking-timeout: expected a time >= 0 [s]");
   return o;
 }
 
@@ -120,7 +128,7 @@ SimSite::SimSite(const SimSiteOptions& o)
     runner_ = std::make_unique<policy::TrackerRunner>(
         *mlp_,
         mission::TrackerRunnerConfigFor(machine_, tc.env.action_smoothing, tc.env.episode_time_s,
-                                        sim_.machine().control_period_s()));
+                                        sim_.machine().control_period_s(), o.tracking_timeout_s));
   }
 }
 

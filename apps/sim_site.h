@@ -26,6 +26,8 @@ struct SimSiteOptions {
   double relief_rms_m = 0.02;
   int relief_cells = 4;
   double approach_tolerance_m = 0.05, transport_tolerance_m = 0.1;
+  // Time limit of a tracker stage [s]; 0: the trained episode.
+  double tracking_timeout_s = 0.0;
 };
 
 // Registers the site's options on `args` (defaults: the shipped assets).
