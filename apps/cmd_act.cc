@@ -5,8 +5,11 @@
 //  - eval act: ACT in the dig environment (the pre-dig pose of a random target on a reset pile,
 //    the front camera and the 11-D proprioception, joystick actions, the 130-step cap or an
 //    inactive chunk) against the scripted demonstrator on the same seeds; payload per episode.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include "act_train_file.h"
 #include "autodig/act/act_policy.h"
@@ -141,7 +144,109 @@ int EvalAct(const std::vector<std::string>& argv) {
   return 0;
 }
 
+// ---------------------------------------------------------------------------------------------
+// bench act: inference per chunk and training steps/s of the ACT model on this CPU.
+
+std::vector<training::DemoEpisode> BenchDemos(int episodes, int steps, int height, int width) {
+  std::mt19937_64 rng(17);
+  std::uniform_int_distribution<int> px(0, 255);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<training::DemoEpisode> out(static_cast<std::size_t>(episodes));
+  for (auto& e : out) {
+    e.width = width;
+    e.height = height;
+    e.images.resize(std::size_t(steps) * height * width * 3);
+    for (auto& b : e.images) b = std::uint8_t(px(rng));
+    e.qpos.resize(std::size_t(steps) * training::kDemoProprioDim);
+    for (auto& q : e.qpos) q = u(rng);
+    e.actions.resize(std::size_t(steps) * training::kDemoActionDim);
+    for (auto& a : e.actions) a = u(rng);
+  }
+  return out;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::size_t(std::lround(p * double(v.size() - 1)))];
+}
+
+int BenchAct(const std::vector<std::string>& argv) {
+  Args args("bench act",
+            "The ACT model of the training config on this CPU: one network query (a camera frame\n"
+            "+ 11-D proprioception -> a chunk of actions) timed many times, median, p99 and max\n"
+            "against the 20-Hz dig loop's 50-ms period; and training steps/s at the config's\n"
+            "batch. Synthetic inputs of the camera's size (the cost does not depend on values);\n"
+            "--policy times a trained checkpoint instead of a freshly initialized model.");
+  args.Opt("config", core::AssetPath("training/act.yaml"), "ACT model and training config")
+      .Opt("policy", "", "ACT checkpoint to time (default: the config's model, initialized)")
+      .Opt("queries", "200", "timed network queries")
+      .Opt("train-steps", "10", "timed training steps (0: skip)")
+      .Opt("frame", "640 480", "camera frame width and height [px] (the front camera's)", 2)
+      .Opt("json", "", "write the figures as JSON");
+  if (!args.Parse(argv)) return 0;
+  const ActTrainFile cfg = core::LoadConfig<ActTrainFile>(args.Get("config"));
+  const auto frame = args.GetAll("frame");
+  const int fw = std::stoi(frame[0]), fh = std::stoi(frame[1]);
+  const int queries = std::max(1, int(args.GetInt("queries")));
+  const int train_steps = std::max(0, int(args.GetInt("train-steps")));
+  const auto demos = BenchDemos(2, 40, fh, fw);
+  training::ActTrainConfig tc = cfg.train;
+  tc.total_steps = 1'000'000'000;
+  std::unique_ptr<training::ActTrainer> trainer;
+  double train_steps_per_s = 0;
+  if (train_steps > 0 || args.Get("policy").empty())
+    trainer = std::make_unique<training::ActTrainer>(cfg.model, tc, demos);
+  if (train_steps > 0) {
+    trainer->Train({}, 2);  // warm-up
+    const double t0 = NowSeconds();
+    trainer->Train({}, train_steps);
+    train_steps_per_s = train_steps / std::max(1e-9, NowSeconds() - t0);
+  }
+  act::ActPolicy policy = args.Get("policy").empty()
+                              ? act::ActPolicy(trainer->MakeCheckpoint(false))
+                              : act::ActPolicy::Load(args.Get("policy"));
+  const auto& e = demos[0];
+  for (int i = 0; i < 3; ++i) policy.PredictChunk(e.image(i), e.height, e.width, e.qpos_at(i));
+  std::vector<double> ms;
+  for (int i = 0; i < queries; ++i) {
+    const int t = i % e.steps();
+    const double t0 = NowSeconds();
+    policy.PredictChunk(e.image(t), e.height, e.width, e.qpos_at(t));
+    ms.push_back(1e3 * (NowSeconds() - t0));
+  }
+  const double med = Percentile(ms, 0.5), p99 = Percentile(ms, 0.99),
+               mx = *std::max_element(ms.begin(), ms.end());
+  const auto& m = policy.model_config();
+  const int late = int(std::count_if(ms.begin(), ms.end(), [](double x) { return x > 50.0; }));
+  std::printf("ACT model %dx%d input, chunk %d, d_model %d (%s)\n", m.image_width, m.image_height,
+              m.chunk_size, m.d_model,
+              args.Get("policy").empty() ? "initialized" : args.Get("policy").c_str());
+  std::printf("  inference per chunk (%dx%d frame + qpos -> %d actions), %d queries:\n", fw, fh,
+              m.chunk_size, queries);
+  std::printf("    median %.2f ms   p99 %.2f ms   max %.2f ms   over the 50-ms period: %d\n", med,
+              p99, mx, late);
+  if (train_steps > 0)
+    std::printf("  training: %.2f steps/s at batch %d (%d timed steps)\n", train_steps_per_s,
+                tc.batch_size, train_steps);
+  if (!args.Get("json").empty()) {
+    Json j;
+    j.Begin()
+        .Num("inference_median_ms", med)
+        .Num("inference_p99_ms", p99)
+        .Num("inference_max_ms", mx)
+        .Int("queries", queries)
+        .Int("queries_over_50ms", late)
+        .Num("train_steps_per_s", train_steps_per_s)
+        .Int("batch_size", tc.batch_size)
+        .End();
+    core::WriteFileAtomic(args.Get("json"), j.str());
+  }
+  return 0;
+}
+
 Register reg_train_act("train act", "train the ACT digging policy on demonstrations", TrainAct);
+Register reg_bench_act("bench act", "ACT inference per chunk (median, p99) and training steps/s",
+                       BenchAct);
 Register reg_eval_act("eval act", "ACT vs the scripted demonstrator in the dig environment",
                       EvalAct);
 

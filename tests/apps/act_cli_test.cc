@@ -55,6 +55,18 @@ TEST(CliActTest, RecordTrainEvaluateResumeAndDigInTheMission) {
   r = RunCli("mission run --dig act", dir);
   EXPECT_NE(r.rc, 0);
   EXPECT_NE(r.all().find("--act-policy"), std::string::npos) << r.all();
+  // bench act on the trained checkpoint: timings that are positive and ordered.
+  r = RunCli(
+      "bench act --config act.yaml --policy act/act_policy.ckpt --queries 20 "
+      "--train-steps 2 --frame 64 48 --json bench.json",
+      dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const JsonValue b = ParseJson(Slurp(dir / "bench.json"));
+  EXPECT_GT(b["inference_median_ms"].num, 0.0);
+  EXPECT_LE(b["inference_median_ms"].num, b["inference_p99_ms"].num);
+  EXPECT_LE(b["inference_p99_ms"].num, b["inference_max_ms"].num);
+  EXPECT_EQ(b["queries"].num, 20.0);
+  EXPECT_GT(b["train_steps_per_s"].num, 0.0);
 }
 
 }  // namespace
