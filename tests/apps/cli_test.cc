@@ -394,7 +394,8 @@ TEST(CliPlanTest, BadInputIsAClearError) {
 
 TEST(CliPolicyTest, CorruptedPolicyFileIsAClearErrorNamingTheFile) {
   TempDir dir;
-  WriteText(dir / "garbage_policy.bin", std::string("not a policy checkpoint\0\x01\x02", 28));
+  static const char kGarbage[] = "not a policy checkpoint\0\x01\x02";
+  WriteText(dir / "garbage_policy.bin", std::string(kGarbage, sizeof kGarbage - 1));
   for (const char* cmd : {"eval tracker --episodes 1 --policy garbage_policy.bin",
                           "eval motion --policy garbage_policy.bin"}) {
     const RunResult r = RunCli(cmd, dir);

@@ -101,12 +101,14 @@ std::map<std::string, std::map<std::string, std::string>> DocumentedDifferences(
       for (const char* field : {"dead_zone", "lag_s", "speed_limit", "stall_load"})
         d["machines/real.yaml"][std::string("hydraulics.") + axis + "." + dir + "." + field] =
             "the real unit's hydraulics differ from the training machine's (real.yaml header)";
+#ifdef AUTODIG_HAS_ACT  // without libtorch act.yaml is listed as not checked
   auto& act = d["training/act.yaml"];
   act["train.total_steps"] =
       "paper: 400k steps (GPU hours); the file: what fits ~10 min on 2 cores";
   act["train.checkpoint_every"] = "scaled with the file's shorter run";
   act["train.log_every"] = "scaled with the file's shorter run";
   act["train.augment"] = "shipped training augments images; the trainer's default is off";
+#endif
   d["training/tracker.yaml"]["ppo.num_envs"] =
       "80 envs x horizon 128 = the paper's 10240-sample buffer; PpoConfig's generic default is 16";
   return d;

@@ -126,7 +126,8 @@ class ByteReader {
   }
   void Raw(void* p, std::size_t n) {
     Need(n);
-    std::memcpy(p, b_.data() + pos_, n);
+    // An empty array's data() may be null, and memcpy's arguments must not be (UBSan).
+    if (n > 0) std::memcpy(p, b_.data() + pos_, n);
     pos_ += n;
   }
   std::size_t remaining() const { return b_.size() - pos_; }
