@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <stdexcept>
 
 #include "autodig/core/config.h"
@@ -71,9 +70,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   const core::Kinematics& kin = core::Kinematics::Default();
   const Eigen::Vector3d axis3 = kin.swing_axis();
   const Eigen::Vector2d axis_xy(axis3.x(), axis3.y());
-  auto random_q = [&](double yaw_center, double yaw_span,
-                      double margin_fraction = std::numeric_limits<double>::quiet_NaN()) {
-    if (std::isnan(margin_fraction)) margin_fraction = t.joint_margin_fraction;
+  auto random_q = [&](double yaw_center, double yaw_span, double margin_fraction) {
     core::JointArray q;
     for (int a = 0; a < 3; ++a) {
       const double lo = lk.JointMin(core::Axis(a)), hi = lk.JointMax(core::Axis(a)),
@@ -125,7 +122,7 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
   };
   if (site_leg) {
     // The swing joint's sign: which way a positive joint angle turns the tip about the axis.
-    core::JointArray qs = random_q(0.0, 0.0);
+    core::JointArray qs = random_q(0.0, 0.0, t.joint_margin_fraction);
     auto azimuth = [&](const Eigen::Vector3d& p) {
       return std::atan2(p.y() - axis3.y(), p.x() - axis3.x());
     };
@@ -175,10 +172,10 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     return finish(q0, kin.Tip(q0), kin.Tip(q1));
   }
   for (int attempt = 0; attempt < 10000; ++attempt) {
-    core::JointArray q0 = random_q(0.0, core::DegToRad(105));
+    core::JointArray q0 = random_q(0.0, core::DegToRad(105), t.joint_margin_fraction);
     const Eigen::Vector3d start = kin.Tip(q0);
     if (!tip_ok(start)) continue;
-    core::JointArray q1 = random_q(q0[kSwing], yaw_span);
+    core::JointArray q1 = random_q(q0[kSwing], yaw_span, t.joint_margin_fraction);
     // Orient the goal near the task's pitch: pitch falls one for one with the bucket angle.
     const double goal_pitch = target_pitch + core::DegToRad(Uniform(rng, -t.goal_pitch_spread_deg,
                                                                     t.goal_pitch_spread_deg));

@@ -32,13 +32,16 @@ double SampleSd(const std::vector<double>& v) {
 }
 
 EpisodeResult RunPolicyEpisode(envs::TrackerEnv& env, policy::Mlp& mlp,
-                               const envs::EpisodeSpec& spec, std::mt19937_64& rng) {
+                               const envs::EpisodeSpec& spec, std::mt19937_64& rng,
+                               const std::function<void(const envs::TrackerEnv&)>& on_step) {
   env.Reset(spec, rng);
   const double pitch0 = env.state().bucket_pitch_rad;
+  if (on_step) on_step(env);
   float action[policy::kTrackerActDim];
   while (!env.done()) {
     mlp.Forward(env.observation(), action);
     env.Step(action);
+    if (on_step) on_step(env);
   }
   EpisodeResult r;
   r.transport = spec.task.mode == policy::TaskMode::kTransport;
@@ -142,6 +145,14 @@ std::vector<core::JointArray> MotionTrialStarts(const hydraulics::Linkage& linka
   return out;
 }
 
+void MotionTrace::Add(double t, const core::MachineState& s, const Eigen::Vector3d& target,
+                      double pitch0_rad) {
+  t_s.push_back(t);
+  distance_m.push_back((s.tip_pos_m - target).norm());
+  pitch_change_deg.push_back(core::RadToDeg(core::AngleDiff(s.bucket_pitch_rad, pitch0_rad)));
+  tip.push_back(s.tip_pos_m);
+}
+
 namespace {
 void AddTrial(MotionSummary* s, bool ok, double time, double err_m, double dpitch) {
   ++s->trials;
@@ -176,6 +187,7 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
   std::mt19937_64 rng(1);
   MotionResult out;
   envs::TrackerEnv env(sim::SimWorld::Default(), machine, cfg);
+  const double period = env.machine().control_period_s();
   for (const auto& t : trials) {
     envs::EpisodeSpec spec;
     spec.q0 = t.q0;
@@ -186,25 +198,12 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
     spec.task.intermediate_tol_m = cfg.tasks.intermediate_tol_m;
     spec.task.endpoint_tol_m = tol;
     MotionTrace tr;
-    env.Reset(spec, rng);
-    const double pitch0 = env.state().bucket_pitch_rad;
-    auto sample = [&] {
-      tr.t_s.push_back(env.steps() * env.machine().control_period_s());
-      tr.distance_m.push_back((env.state().tip_pos_m - t.target).norm());
-      tr.pitch_change_deg.push_back(
-          core::RadToDeg(core::AngleDiff(env.state().bucket_pitch_rad, pitch0)));
-      tr.tip.push_back(env.state().tip_pos_m);
-    };
-    sample();
-    float action[policy::kTrackerActDim];
-    while (!env.done()) {
-      mlp.Forward(env.observation(), action);
-      env.Step(action);
-      sample();
-    }
-    AddTrial(&out.rl, env.success(), env.steps() * env.machine().control_period_s(),
-             (env.state().tip_pos_m - t.target).norm(),
-             std::abs(core::AngleDiff(env.state().bucket_pitch_rad, pitch0)));
+    double pitch0 = 0;
+    const EpisodeResult r = RunPolicyEpisode(env, mlp, spec, rng, [&](const envs::TrackerEnv& e) {
+      if (e.steps() == 0) pitch0 = e.state().bucket_pitch_rad;
+      tr.Add(e.steps() * period, e.state(), t.target, pitch0);
+    });
+    AddTrial(&out.rl, r.success, r.time_s, r.terminal_error_m, r.pitch_change_rad);
     out.rl_traces.push_back(std::move(tr));
   }
 
@@ -222,10 +221,7 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
     bool ok = false;
     MotionTrace tr;
     for (; c < max_cycles; ++c) {
-      tr.t_s.push_back(c * m.control_period_s());
-      tr.distance_m.push_back((s.tip_pos_m - t.target).norm());
-      tr.pitch_change_deg.push_back(core::RadToDeg(core::AngleDiff(s.bucket_pitch_rad, pitch0)));
-      tr.tip.push_back(s.tip_pos_m);
+      tr.Add(c * m.control_period_s(), s, t.target, pitch0);
       if ((s.tip_pos_m - t.target).norm() <= tol) {
         ok = true;
         break;

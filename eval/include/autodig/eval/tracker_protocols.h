@@ -32,9 +32,10 @@ double Mean(const std::vector<double>& v);      // NaN when empty
 double SampleSd(const std::vector<double>& v);  // NaN with fewer than two values
 
 // Runs the policy (deterministic: the network's mean) on one episode until completion or the
-// env's time limit.
+// env's time limit; `on_step` (optional) sees the env after the reset and after every step.
 EpisodeResult RunPolicyEpisode(envs::TrackerEnv& env, policy::Mlp& mlp,
-                               const envs::EpisodeSpec& spec, std::mt19937_64& rng);
+                               const envs::EpisodeSpec& spec, std::mt19937_64& rng,
+                               const std::function<void(const envs::TrackerEnv&)>& on_step = {});
 
 // A task file's task as an episode: its initial joints (or IK of its initial tip), waypoints,
 // mode, pitch and tolerances; nominal hydraulics; 6.5 kg in a transport.
@@ -72,6 +73,8 @@ struct MotionSummary {
 struct MotionTrace {
   std::vector<double> t_s, distance_m, pitch_change_deg;
   std::vector<Eigen::Vector3d> tip;
+  // One sample: time, the tip's distance to `target` and its pitch change from `pitch0_rad`.
+  void Add(double t, const core::MachineState& s, const Eigen::Vector3d& target, double pitch0_rad);
 };
 struct MotionResult {
   MotionSummary rl, dls;
