@@ -143,6 +143,7 @@ LineReader::Result LineReader::ReadLine(std::string* line, double timeout_s) {
   if (TakeLine(line, &r)) return r;
   const double deadline = Now() + std::max(0.0, timeout_s);
   char chunk[1024];
+  bool poll_error = false;  // POLLERR once: the next read says what it is (EIO: hang-up)
   for (;;) {
     const ssize_t n = ::read(fd_, chunk, sizeof chunk);
     if (n > 0) {
@@ -166,9 +167,16 @@ LineReader::Result LineReader::ReadLine(std::string* line, double timeout_s) {
       return Result::kError;
     }
     if (pr == 0) return Result::kTimeout;
-    if (pr > 0 && (pfd.revents & (POLLERR | POLLNVAL))) {
-      error_ = "poll: error on the link";
+    if (pr > 0 && (pfd.revents & POLLNVAL)) {
+      error_ = "poll: the link's file descriptor is not open";
       return Result::kError;
+    }
+    if (pr > 0 && (pfd.revents & POLLERR)) {
+      if (poll_error) {
+        error_ = "poll: error on the link (POLLERR, and the read reports none)";
+        return Result::kError;
+      }
+      poll_error = true;
     }
     // POLLIN or POLLHUP: the next read tells which.
   }

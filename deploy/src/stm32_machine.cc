@@ -69,9 +69,14 @@ std::optional<double> Stm32Machine::AckTime(std::uint32_t seq) const {
   return std::nullopt;
 }
 
+void Stm32Machine::Stopped(const std::string& why) {
+  if (lifecycle_ == core::Lifecycle::kActive && stop_reason_.empty()) stop_reason_ = why;
+}
+
 void Stm32Machine::Fault(const std::string& why) {
   if (!fault_.empty()) return;  // the first cause is the one reported
   fault_ = why;
+  Stopped("fault: " + why);
   StopMotion();
   lifecycle_ = core::Lifecycle::kSafeZero;
   state_.lifecycle = lifecycle_;
@@ -81,6 +86,9 @@ void Stm32Machine::Fault(const std::string& why) {
 void Stm32Machine::StopMotion() {
   if (lifecycle_ != core::Lifecycle::kActive) return;
   lifecycle_ = core::Lifecycle::kSafeZero;  // before sending: no recursion through Fault
+  // Already in safe zero (the latest row says so, or it rebooted): it rejects anything nonzero,
+  // and a zero would be a new claim.
+  if (controller_safe_) return;
   std::string error;
   if (!Send(mode_, {0, 0, 0, 0}, &error)) Fault("link: cannot send the stopping zero: " + error);
 }
@@ -96,6 +104,7 @@ bool Stm32Machine::Send(core::CommandMode mode, const core::AxisArray& value, st
       static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(now * 1e3)) & 0xffffffffu);
   const std::string line = EncodeCommand(wc) + "\n";
   sent_.push_back(Sent{wc.seq, now, std::nullopt});
+  last_send_s_ = now;
   if (sent_.size() > kMaxSentKept) sent_.pop_front();
   return WriteAll(link_.get(), line, config_.write_timeout_s, error);
 }
@@ -132,7 +141,17 @@ bool Stm32Machine::Pump(double timeout_s) {
 void Stm32Machine::HandleLine(const std::string& line, double now_s) {
   if (line.empty()) return;
   if (line.rfind("schema_version", 0) == 0) {
-    if (std::string why = CheckTelemetryHeader(line); !why.empty()) Fault(why);
+    if (std::string why = CheckTelemetryHeader(line); !why.empty()) {
+      Fault(why);
+    } else if (rows_ > 0) {
+      // The firmware sends its header once, at boot.
+      controller_safe_ = true;  // it boots in safe zero: no stopping zero (it would claim)
+      Fault("the controller rebooted: its telemetry header came again after " +
+            std::to_string(rows_) +
+            " rows (its sequence numbers restart from zero, its swing angle from 0 where the "
+            "machine stands; it boots in safe zero)");
+      ResetStreamTracking();
+    }
     return;
   }
   std::string error;
@@ -146,7 +165,40 @@ void Stm32Machine::HandleLine(const std::string& line, double now_s) {
   HandleRow(*row, now_s);
 }
 
+void Stm32Machine::ResetStreamTracking() {
+  control_seq_.reset();
+  have_sensor_ = false;
+  have_prev_sample_ = false;
+  swing_deg_.reset();
+}
+
 void Stm32Machine::HandleRow(const TelemetryRow& row, double now_s) {
+  // The controller numbers its rows: one that is not newer than the last arrived late (behind
+  // newer ones), twice, or out of order, and describes the past: not taken in. A sequence that
+  // restarts near zero with the controller's clock is a reboot whose header was lost.
+  if (control_seq_ && static_cast<std::int32_t>(row.control_seq - *control_seq_) <= 0) {
+    // (Far back on both counts: a late row is a few periods old, a reboot restarts at zero.)
+    const bool restarted = 2 * std::uint64_t(row.control_seq) < *control_seq_ &&
+                           2 * std::uint64_t(row.control_stamp_ms) < control_stamp_ms_;
+    if (restarted) {
+      controller_safe_ = true;  // it boots in safe zero: no stopping zero (it would claim)
+      Fault("the controller rebooted: control_seq restarted at " + std::to_string(row.control_seq) +
+            " (control_stamp_ms " + std::to_string(row.control_stamp_ms) + ") after " +
+            std::to_string(*control_seq_) +
+            " (its swing angle restarts from 0 where the machine stands; it boots in safe zero)");
+      ResetStreamTracking();
+    } else {
+      ++old_rows_;
+      Fault("telemetry: a late or out-of-order row: control_seq " +
+            std::to_string(row.control_seq) + " (control_stamp_ms " +
+            std::to_string(row.control_stamp_ms) + ") after " + std::to_string(*control_seq_) +
+            " (" + std::to_string(control_stamp_ms_) + " ms); not taken in");
+      return;
+    }
+  }
+  control_seq_ = row.control_seq;
+  control_stamp_ms_ = row.control_stamp_ms;
+  controller_safe_ = row.control_mode == 3;
   if (rows_ == 0 && seq_ == 0) {
     // Continue numbering above what the controller last accepted (a previous session's), or
     // its stale-sequence check would reject every command of this session.
@@ -183,8 +235,16 @@ void Stm32Machine::HandleRow(const TelemetryRow& row, double now_s) {
           ModeName(mode_) + " mode " + std::to_string(WireMode(mode_)) + ")");
   }
   // The controller left the claimed mode (watchdog, rejection): hold until the next claim.
-  if (lifecycle_ == core::Lifecycle::kActive && row.control_mode == 3)
+  if (lifecycle_ == core::Lifecycle::kActive && row.control_mode == 3) {
+    Stopped(std::string("the controller dropped to safe zero on its own (control_mode 3") +
+            (row.command_timed_out ? ", command_timed_out 1: its command timeout or a rejected "
+                                     "command"
+                                   : "") +
+            "; command_rx_seq " + std::to_string(row.command_rx_seq) + ", last sent " +
+            std::to_string(seq_) + ", dropped_command_frames " +
+            std::to_string(row.dropped_command_frames) + ")");
     lifecycle_ = core::Lifecycle::kSafeZero;
+  }
   UpdateState(row);
 }
 
@@ -240,6 +300,11 @@ bool Stm32Machine::Read(core::MachineState* state) {
 }
 
 void Stm32Machine::Cycle() {
+  if (write_took_row_) {  // the period's row came in during Write()
+    write_took_row_ = false;
+    Pump(0.0);
+    return;
+  }
   if (!Pump(config_.row_timeout_s))
     Fault("no telemetry row for " + std::to_string(std::lround(config_.row_timeout_s * 1e3)) +
           " ms");
@@ -275,6 +340,7 @@ bool Stm32Machine::Activate(core::CommandMode mode, std::string* why) {
     if (last_row_ && last_row_->control_mode == WireMode(mode) &&
         SeqReached(last_row_->command_rx_seq, seq)) {
       lifecycle_ = core::Lifecycle::kActive;
+      stop_reason_.clear();
       claiming_from_.reset();
       state_.lifecycle = lifecycle_;
       return true;
@@ -292,12 +358,14 @@ bool Stm32Machine::Activate(core::CommandMode mode, std::string* why) {
 }
 
 void Stm32Machine::Deactivate() {
+  Stopped("Deactivate()");
   StopMotion();
   lifecycle_ = core::Lifecycle::kInactive;
   state_.lifecycle = lifecycle_;
 }
 
 void Stm32Machine::SafeZero() {
+  Stopped("SafeZero()");
   StopMotion();
   lifecycle_ = core::Lifecycle::kSafeZero;
   state_.lifecycle = lifecycle_;
@@ -309,23 +377,46 @@ bool Stm32Machine::Write(const core::Command& command) {
     write_error_ = std::move(w);
     return false;
   };
+  // Rows already waiting first: one may say that the controller left the mode. (Such a row
+  // ends the current period: Cycle() does not wait for another.)
+  const std::uint64_t rows_before = rows_;
+  Pump(0.0);
+  if (rows_ > rows_before) write_took_row_ = true;
   if (faulted()) return refuse("a fault is latched: " + fault_);
   for (std::size_t a = 0; a < kNumAxes; ++a)
     if (!std::isfinite(command.value[a])) {
       const bool was_active = lifecycle_ == core::Lifecycle::kActive;
+      Stopped(std::string("a non-finite ") + std::string(core::kAxisNames[a]) + " command");
       SafeZero();  // sends zero of the active mode, then silence
       return refuse(std::string("non-finite ") + std::string(core::kAxisNames[a]) +
                     " value: " + (was_active ? "sent zero, safe zero" : "refused"));
     }
   if (lifecycle_ != core::Lifecycle::kActive)
-    return refuse(
-        std::string("not active (") +
-        (lifecycle_ == core::Lifecycle::kInactive ? "no acknowledged mode claim" : "safe zero") +
-        "): Activate() first");
+    return refuse(std::string("not active (") +
+                  (lifecycle_ == core::Lifecycle::kInactive
+                       ? std::string("no acknowledged mode claim")
+                       : "safe zero" + (stop_reason_.empty() ? "" : ": " + stop_reason_)) +
+                  "): Activate() first");
+  // Silence for the controller's command timeout: it has dropped (or drops any moment) to safe
+  // zero, where a nonzero command would be rejected. A zero may go (it stops motion either
+  // way); motion needs a fresh claim.
+  const double silent_s = Now() - last_send_s_;
+  if (!command.IsZero() && silent_s >= params_.controller.command_timeout_s) {
+    const std::string why =
+        "no command sent for " + std::to_string(std::lround(silent_s * 1e3)) +
+        " ms (the controller's command timeout is " +
+        std::to_string(std::lround(params_.controller.command_timeout_s * 1e3)) +
+        " ms): it has dropped to safe zero; claim again";
+    Stopped(why);
+    SafeZero();
+    return refuse(why + "; sent zero, safe zero");
+  }
   if (command.mode != mode_) {
     if (command.IsZero())
       return refuse(std::string("a ") + ModeName(command.mode) + " zero while " + ModeName(mode_) +
                     " mode is claimed: change modes with Activate()");
+    Stopped(std::string("a nonzero ") + ModeName(command.mode) + " command while " +
+            ModeName(mode_) + " mode is claimed");
     SafeZero();
     return refuse(std::string("a nonzero ") + ModeName(command.mode) + " command while " +
                   ModeName(mode_) + " mode is claimed: sent zero, safe zero");

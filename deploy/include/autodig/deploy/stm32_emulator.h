@@ -15,12 +15,17 @@
 //
 // Emulator-only (not in the firmware): the fault hooks below; the estop hook forces safe zero
 // and reports estop = 1 (the real firmware always reports 0); tracks (Z1/Z2) are not modelled.
+// With no hook used the emulator behaves as the firmware does; the link-fault hooks model what
+// happens on the wire or to the controller (a vanished port, a stalled or corrupted telemetry
+// stream, late rows, a reboot, lost commands), each taking effect at the next control period.
 //
 // Runs on its own thread between Start() and Stop(). The fault hooks and snapshot() are
 // thread-safe.
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <mutex>
 #include <string>
@@ -70,6 +75,30 @@ class Stm32Emulator {
   void FreezeSensors(bool frozen);
   void EmitGarbageRow();
   void SetFaultFlags(std::uint32_t flags);
+  // Link faults (tests, and autodig-emulator --inject). Each takes effect at the next control
+  // period; Snapshot::fault_s says when.
+  //  - Disconnect(): the port vanishes (a USB-serial adapter pulled): the emulator closes its
+  //    end of the link, so the client's reads hang up, and keeps running without I/O (its
+  //    command watchdog drops it to safe zero 300 ms after the last command).
+  //  - StallTelemetry(true): no rows are sent (the port stays open, commands are still taken).
+  //  - InjectBytes(b): the bytes go out on the telemetry line before the next row (noise).
+  //  - DelayNextRow(n): the next row is held back and sent after the n rows that follow it (it
+  //    arrives late, with an old control_seq).
+  //  - Reboot(silent_s): the controller restarts: firmware state reset (safe zero, command_rx_seq
+  //    0), its clock and control_seq / sensor_seq restart from zero, the IMU yaw restarts at 0
+  //    where the machine stands (it integrates from boot), nothing is sent for silent_s, then the
+  //    header and the rows of the new boot. The plant keeps its state.
+  //  - DropCommands(true): the bytes the client sends are lost (a broken TX wire): the firmware
+  //    sees no command and its watchdog drops it to safe zero.
+  //  - DropToSafeZero(): the firmware leaves its mode on its own (as after a rejected command:
+  //    control_mode 3, command_timed_out 1, fault bit 0x10), valves neutral at the next step.
+  void Disconnect();
+  void StallTelemetry(bool stalled);
+  void InjectBytes(std::string bytes);
+  void DelayNextRow(int rows);
+  void Reboot(double silent_s = 0.1);
+  void DropCommands(bool dropped);
+  void DropToSafeZero();
   // Command recording (tests: what reached the controller): while on, every command frame that
   // the firmware's parser read is kept, in arrival order, as on the wire (wire signs; values as
   // the firmware's floats). Turning it on clears what was recorded.
@@ -85,6 +114,12 @@ class Stm32Emulator {
     std::uint32_t commands_received = 0;  // frames that parsed
     std::uint32_t malformed_lines = 0;    // frames that did not parse
     std::uint32_t rows_dropped = 0;       // rows the link had no room for
+    // Times on the steady clock (seconds since its epoch, as Stm32Machine::Now()); NaN if none.
+    double fault_s = NAN;          // when the latest link-fault hook took effect
+    double neutral_since_s = NAN;  // the control step since which every valve is neutral
+    double last_accepted_s = NAN;  // when the firmware last accepted a command frame
+    bool linked = true;            // false after Disconnect()
+    std::uint32_t boots = 1;       // 1 + reboots
   };
   Snapshot snapshot() const;
 
@@ -92,8 +127,10 @@ class Stm32Emulator {
 
  private:
   void Run();
-  void ReadCommands(std::uint32_t now_ms);
-  void Period(std::uint32_t now_ms);
+  std::uint32_t NowMs() const;  // since boot (emulator thread)
+  void ReadCommands();
+  void Period();
+  void ApplyPendingFaults(double now_s);
   void SampleEncoders(std::uint32_t now_ms);
   void SampleImuAndPots();
   void WriteLine(const std::string& line);
@@ -122,6 +159,17 @@ class Stm32Emulator {
   std::uint32_t fault_flags_ = 0;
   bool record_ = false;
   std::vector<WireCommand> recorded_;
+  // Link-fault state (see the hooks).
+  std::chrono::steady_clock::time_point boot_;
+  bool disconnect_pending_ = false, stall_ = false, drop_commands_ = false;
+  bool reboot_pending_ = false;
+  double reboot_silent_s_ = 0, silent_until_s_ = 0;
+  std::string inject_bytes_;
+  int delay_next_ = 0;  // > 0: hold the next row back for this many rows
+  std::vector<std::pair<int, std::string>> held_rows_;  // (rows still to wait, line)
+  double yaw_offset_rad_ = 0;  // the IMU's zero (the yaw at the latest boot)
+  double fault_s_ = NAN, neutral_since_s_ = NAN, last_accepted_s_ = NAN;
+  std::uint32_t boots_ = 1;
 };
 
 }  // namespace autodig::deploy

@@ -8,16 +8,29 @@
 //  - kSafeZero after SafeZero(), a refused or non-finite command, a latched fault, or when the
 //    controller reports mode 3 (its watchdog, a rejection): Write() is refused until the next
 //    Activate(). Going to safe zero sends one all-zero command of the active mode (zero motion
-//    at once) and then nothing, so that the STM32's 300-ms watchdog drops it to mode 3.
+//    at once) and then nothing, so that the STM32's 300-ms watchdog drops it to mode 3 -- unless
+//    the controller is known to be in safe zero already (the latest row says control_mode 3, or
+//    it rebooted): it rejects anything nonzero there, and a zero would be a new claim.
 //
 // Faults (latched until ClearFault(); reported by fault()): a row that does not parse (after
-// the first valid one), a telemetry header that differs, a stale sensor_seq, estop, a fault
+// the first valid one), a telemetry header that differs, a telemetry header after rows (the
+// controller rebooted: its sequence numbers restart from zero and its swing angle from 0), a
+// row whose control_seq is not newer than the last one (a late, repeated or out-of-order row:
+// it is not taken into the state), a stale sensor_seq, estop, a fault
 // bit other than kFaultCommandTimeout in fault_flags, an unexpected control_mode (one other than
 // 3 and the claimed mode once a claim was sent), no telemetry for row_timeout_s, or a link
 // error. A fault stops commanding motion (zero of the active mode, then silence) and refuses
 // Activate() until cleared. fault_flags 0x10 with command_timed_out = 1 is the controller's
 // idle state after a watchdog timeout or a rejected command: no fault, and not passed on in
 // MachineState::fault_flags (MachineState::command_timed_out says it).
+//
+// The controller's own safe zero (control_mode 3 while this side is active: its 300-ms command
+// timeout or a rejected command) is not a fault: the lifecycle goes to kSafeZero and
+// stop_reason() says why; Write() then refuses until the next Activate(). Write() first takes
+// in the rows already waiting (so that one reporting safe zero is seen before anything is
+// sent), and refuses a nonzero command (sending a zero and going to safe zero) when this side
+// sent nothing for the controller's command timeout (MachineParams::controller): the
+// controller has dropped, or is about to drop, to safe zero and must be claimed again.
 //
 // Signs: Write() takes the project's convention (core::Command) and sends the wire's
 // (InternalToWire); the state is in the project's convention too. The swing angle is unwrapped
@@ -84,9 +97,18 @@ class Stm32Machine : public core::Machine {
   const std::string& fault() const { return fault_; }
   bool faulted() const { return !fault_.empty(); }
   // Clears a latched fault (the operator's decision); the next Activate() may then claim.
-  void ClearFault() { fault_.clear(); }
+  void ClearFault() {
+    fault_.clear();
+    state_.fault_flags &= ~kDeployFaultFlag;
+  }
   // Why the last Write() returned false (empty after a successful one).
   const std::string& write_error() const { return write_error_; }
+  // Why the lifecycle left kActive since the last successful Activate() (the first cause: a
+  // fault, the controller's own safe zero, a refused command, SafeZero() or Deactivate()); empty
+  // while active or before the first claim.
+  const std::string& stop_reason() const { return stop_reason_; }
+  // Rows dropped because their control_seq was not newer than the last one's.
+  std::uint64_t old_rows() const { return old_rows_; }
 
   // Monotonic clock of the row stamps [s].
   static double Now();
@@ -117,6 +139,9 @@ class Stm32Machine : public core::Machine {
   void HandleRow(const TelemetryRow& row, double now_s);
   void UpdateState(const TelemetryRow& row);
   void Fault(const std::string& why);
+  void Stopped(const std::string& why);
+  // Forgets the controller's sequence numbers and sensor history (after a reboot).
+  void ResetStreamTracking();
   bool Send(core::CommandMode mode, const core::AxisArray& value, std::string* error);
   void StopMotion();
 
@@ -136,7 +161,13 @@ class Stm32Machine : public core::Machine {
 
   std::optional<TelemetryRow> last_row_;
   double last_row_time_s_ = 0.0;
-  std::uint64_t rows_ = 0, bad_lines_ = 0;
+  std::uint64_t rows_ = 0, bad_lines_ = 0, old_rows_ = 0;
+  std::optional<std::uint32_t> control_seq_;  // of the last row taken in
+  std::uint32_t control_stamp_ms_ = 0;
+  double last_send_s_ = 0;       // when the last command went out (Now())
+  bool write_took_row_ = false;  // Write() took in a row since the last Cycle()
+  // The controller is in safe zero (the latest row's control_mode 3, or it rebooted).
+  bool controller_safe_ = false;
   // Stale-sensor tracking: the STM32 stamp at which sensor_seq last changed.
   std::uint32_t sensor_seq_ = 0;
   std::uint32_t sensor_changed_ms_ = 0;
@@ -154,6 +185,7 @@ class Stm32Machine : public core::Machine {
 
   std::string fault_;
   std::string write_error_;
+  std::string stop_reason_;
 };
 
 }  // namespace autodig::deploy
