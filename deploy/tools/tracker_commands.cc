@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -92,6 +93,123 @@ class StopSignals {
   struct sigaction old_int_ = {}, old_term_ = {};
 };
 
+// The deployment loop's timing while the tracker holds authority: the steady-clock time at which
+// each control period ended (Cycle() returned: the period's telemetry row came in) and when the
+// next began (Cycle() called, after the policy step and the command's send). A period is the
+// time between two successive ends of periods that both belong to the tracker's loop.
+class LoopTimer {
+ public:
+  explicit LoopTimer(double nominal_s) : nominal_s_(nominal_s) {}
+  // Around each Cycle(): `tracked` whether the tracker holds authority for it.
+  void CycleBegins(bool tracked) {
+    const double now = Stm32Machine::Now();
+    if (tracked && last_tracked_ && std::isfinite(last_end_s_))
+      steps_s_.push_back(now - last_end_s_);
+    tracked_ = tracked;
+  }
+  // `stamp_ms`: the controller's control_stamp_ms of the latest row (its own clock).
+  void CycleEnded(std::optional<std::uint32_t> stamp_ms) {
+    const double now = Stm32Machine::Now();
+    if (tracked_ && last_tracked_ && std::isfinite(last_end_s_)) {
+      periods_s_.push_back(now - last_end_s_);
+      if (stamp_ms && last_stamp_ms_)
+        ctrl_periods_ms_.push_back(double(*stamp_ms - *last_stamp_ms_));
+    }
+    last_end_s_ = now;
+    last_stamp_ms_ = stamp_ms;
+    last_tracked_ = tracked_;
+  }
+
+  struct Stats {
+    double nominal_ms = 0;
+    int periods = 0;
+    double median_ms = NAN, p99_ms = NAN, max_ms = NAN, min_ms = NAN;
+    double jitter_median_ms = NAN, jitter_p99_ms = NAN, jitter_max_ms = NAN;
+    int missed = 0;  // periods longer than 1.5x nominal
+    double step_median_ms = NAN, step_p99_ms = NAN, step_max_ms = NAN;
+    // The same periods on the controller's clock (control_stamp_ms of the rows, 1-ms
+    // resolution): how much of the jitter the controller (here the emulator) itself has.
+    double ctrl_jitter_p99_ms = NAN, ctrl_jitter_max_ms = NAN;
+  };
+  Stats stats() const {
+    Stats st;
+    st.nominal_ms = nominal_s_ * 1e3;
+    st.periods = int(periods_s_.size());
+    std::vector<double> p, j, w;
+    for (double x : periods_s_) {
+      p.push_back(x * 1e3);
+      j.push_back(std::abs(x - nominal_s_) * 1e3);
+      if (x > 1.5 * nominal_s_) ++st.missed;
+    }
+    for (double x : steps_s_) w.push_back(x * 1e3);
+    std::vector<double> cj;
+    double unused = NAN;
+    for (double x : ctrl_periods_ms_) cj.push_back(std::abs(x - nominal_s_ * 1e3));
+    Quantiles(&cj, &unused, &st.ctrl_jitter_p99_ms, &st.ctrl_jitter_max_ms);
+    Quantiles(&p, &st.median_ms, &st.p99_ms, &st.max_ms);
+    if (!p.empty()) st.min_ms = p.front();
+    Quantiles(&j, &st.jitter_median_ms, &st.jitter_p99_ms, &st.jitter_max_ms);
+    Quantiles(&w, &st.step_median_ms, &st.step_p99_ms, &st.step_max_ms);
+    return st;
+  }
+
+ private:
+  // Sorts *v; median, p99 (nearest rank) and max; NaN when empty.
+  static void Quantiles(std::vector<double>* v, double* median, double* p99, double* max) {
+    if (v->empty()) return;
+    std::sort(v->begin(), v->end());
+    const std::size_t n = v->size();
+    *median = n % 2 ? (*v)[n / 2] : 0.5 * ((*v)[n / 2 - 1] + (*v)[n / 2]);
+    *p99 = (*v)[std::size_t(std::ceil(0.99 * double(n))) - 1];
+    *max = v->back();
+  }
+  double nominal_s_;
+  std::vector<double> periods_s_, steps_s_, ctrl_periods_ms_;
+  std::optional<std::uint32_t> last_stamp_ms_;
+  double last_end_s_ = NAN;
+  bool tracked_ = false, last_tracked_ = false;
+};
+
+void PrintLoopTiming(const LoopTimer::Stats& t) {
+  if (t.periods == 0) {
+    std::printf("loop timing: no tracker control periods\n");
+    return;
+  }
+  std::printf(
+      "loop timing (tracker, %.0f-ms control loop, %d periods, steady clock): period median %.2f "
+      "ms, p99 %.2f ms, max %.2f ms, min %.2f ms; jitter |period - %.0f ms| median %.2f ms, p99 "
+      "%.2f ms (goal <= 1 ms), max %.2f ms; missed periods (> 1.5 x %.0f ms) %d; step (policy + "
+      "send) median %.2f ms, p99 %.2f ms, max %.2f ms; the controller's own clock (rows' "
+      "control_stamp_ms): jitter p99 %.0f ms, max %.0f ms\n",
+      t.nominal_ms, t.periods, t.median_ms, t.p99_ms, t.max_ms, t.min_ms, t.nominal_ms,
+      t.jitter_median_ms, t.jitter_p99_ms, t.jitter_max_ms, t.nominal_ms, t.missed,
+      t.step_median_ms, t.step_p99_ms, t.step_max_ms, t.ctrl_jitter_p99_ms, t.ctrl_jitter_max_ms);
+}
+
+void LoopTimingJson(JsonWriter* j, const LoopTimer::Stats& t) {
+  j->BeginObject("loop_timing")
+      .Str("clock", "steady")
+      .Str("what", "tracker control periods: between successive Cycle() returns (telemetry rows)")
+      .Num("nominal_ms", t.nominal_ms)
+      .Int("periods", t.periods)
+      .Num("period_median_ms", t.median_ms)
+      .Num("period_p99_ms", t.p99_ms)
+      .Num("period_max_ms", t.max_ms)
+      .Num("period_min_ms", t.min_ms)
+      .Num("jitter_median_ms", t.jitter_median_ms)
+      .Num("jitter_p99_ms", t.jitter_p99_ms)
+      .Num("jitter_max_ms", t.jitter_max_ms)
+      .Num("jitter_p99_goal_ms", 1.0)
+      .Int("missed_periods", t.missed)
+      .Str("missed_definition", "period > 1.5 x nominal")
+      .Num("step_median_ms", t.step_median_ms)
+      .Num("step_p99_ms", t.step_p99_ms)
+      .Num("step_max_ms", t.step_max_ms)
+      .Num("controller_jitter_p99_ms", t.ctrl_jitter_p99_ms)
+      .Num("controller_jitter_max_ms", t.ctrl_jitter_max_ms)
+      .EndObject();
+}
+
 // The link as the motion interface sees it: forwards to the Stm32Machine; after a stop signal
 // it puts the machine into safe zero (zero, then silence) and refuses every further command and
 // claim, so that the interface revokes authority. `on_cycle` sees the state after each period.
@@ -114,7 +232,13 @@ class GuardedMachine : public core::Machine {
     return link_->Write(c);
   }
   void Cycle() override {
+    const bool tracked =
+        timed_motion && timed_motion->owned() && timed_motion->owner() == mission::kTrackerOwner;
+    timer.CycleBegins(tracked);
     link_->Cycle();
+    timer.CycleEnded(link_->last_row()
+                         ? std::optional<std::uint32_t>(link_->last_row()->control_stamp_ms)
+                         : std::nullopt);
     if (on_cycle) {
       core::MachineState s;
       if (link_->Read(&s)) on_cycle(s);
@@ -126,6 +250,9 @@ class GuardedMachine : public core::Machine {
   bool interrupted() const { return !interrupt_reason_.empty(); }
   const std::string& interrupt_reason() const { return interrupt_reason_; }
   std::function<void(const core::MachineState&)> on_cycle;
+  // The loop's timing while `timed_motion` (if set) has the tracker as its owner.
+  const MotionInterface* timed_motion = nullptr;
+  LoopTimer timer{0.05};
 
  private:
   bool Interrupted() {
@@ -227,7 +354,9 @@ bool OpenSession(const Setup& s, Session* out, std::string* why) {
     return false;
   }
   out->guarded = std::make_unique<GuardedMachine>(out->link.get());
+  out->guarded->timer = LoopTimer(out->link->control_period_s());
   out->motion = std::make_unique<MotionInterface>(out->guarded.get(), s.params);
+  out->guarded->timed_motion = out->motion.get();
   return true;
 }
 
@@ -318,6 +447,10 @@ std::string FaultText(const Session& s) {
   if (s.link && s.link->faulted()) {
     if (!t.empty()) t += "; ";
     t += "link: " + s.link->fault();
+  } else if (s.link && s.motion && !s.link->stop_reason().empty() &&
+             (s.motion->fault().kind == mission::FaultKind::kLifecycle ||
+              s.motion->fault().kind == mission::FaultKind::kRefused)) {
+    t += "; link: " + s.link->stop_reason();  // why the machine left active (no latched fault)
   }
   return t;
 }
@@ -513,6 +646,8 @@ int Move(const std::vector<std::string>& args) {
     std::printf("watchdog: the controller did not report safe zero within 1 s\n");
   else
     std::printf("watchdog: safe zero %.0f ms after commanding ended\n", safe_zero_s * 1e3);
+  const LoopTimer::Stats timing = session.guarded->timer.stats();
+  PrintLoopTiming(timing);
 
   JsonWriter j;
   j.BeginObject()
@@ -546,6 +681,7 @@ int Move(const std::vector<std::string>& args) {
       .BeginArray("handoffs");
   for (const auto& h : session.motion->handoffs()) HandoffJson(&j, h);
   j.EndArray();
+  LoopTimingJson(&j, timing);
   FaultJson(&j, session);
   j.EndObject();
   WriteJson(setup.json_path, j);
@@ -845,6 +981,8 @@ int Tasks(const std::vector<std::string>& args) {
   PrintSummaryRow("approach", sa);
   PrintSummaryRow("transport", st);
   PrintSummaryRow("all", all);
+  const LoopTimer::Stats timing = session.guarded->timer.stats();
+  PrintLoopTiming(timing);
 
   JsonWriter j;
   j.BeginObject()
@@ -886,6 +1024,7 @@ int Tasks(const std::vector<std::string>& args) {
   j.EndArray().BeginArray("handoffs");
   for (const auto& h : session.motion->handoffs()) HandoffJson(&j, h);
   j.EndArray().Bool("released", released).Num("safe_zero_after_s", safe_zero_s);
+  LoopTimingJson(&j, timing);
   FaultJson(&j, session);
   j.EndObject();
   WriteJson(setup.json_path, j);

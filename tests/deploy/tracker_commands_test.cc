@@ -160,6 +160,20 @@ TEST_F(TrackerCommandsTest, MoveRunsTheTrackerWithinLimitsAndReleasesWithAnAcked
   ASSERT_TRUE(std::regex_search(json, m, std::regex(R"("steps":(\d+))"))) << json;
   EXPECT_GE(std::stoi(m[1]), success ? 1 : 40);
   EXPECT_LE(std::stoi(m[1]), 41);
+  // The control loop's timing: printed and in the JSON, finite (a benchmark, not a bound).
+  EXPECT_NE(r.out.find("loop timing (tracker, 50-ms control loop, "), std::string::npos) << r.out;
+  for (const char* key : {"period_median_ms", "period_p99_ms", "period_max_ms", "jitter_median_ms",
+                          "jitter_p99_ms", "jitter_max_ms", "step_max_ms"}) {
+    ASSERT_TRUE(std::regex_search(
+        json, m, std::regex(std::string("\"loop_timing\":\\{[^}]*\"") + key + "\":([-0-9.e+]+)")))
+        << key << "\n"
+        << json;
+    EXPECT_TRUE(std::isfinite(std::stod(m[1]))) << key;
+    EXPECT_GE(std::stod(m[1]), 0.0) << key;
+  }
+  ASSERT_TRUE(std::regex_search(json, m, std::regex(R"("loop_timing":\{[^}]*"periods":(\d+))")));
+  EXPECT_GE(std::stoi(m[1]), success ? 1 : 30);
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("loop_timing":\{[^}]*"missed_periods":\d+)")));
 }
 
 TEST_F(TrackerCommandsTest, MoveTransportAndRawPointsAreCheckedForReach) {
