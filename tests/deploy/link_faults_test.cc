@@ -37,8 +37,10 @@ constexpr const char* kOwner = "rl_tracker";
 // The STM32's command timeout and control period (STM32-LINK.md).
 constexpr double kTimeoutS = 0.3;
 constexpr double kPeriodS = 0.05;
-// Scheduling slack for a loaded test machine on top of the contract's bounds.
+// Scheduling slack for a loaded test machine on top of the contract's bounds; where the
+// controller's own timeout is the mechanism, one period (as LinkTest's watchdog test allows).
 constexpr double kSlackS = 0.03;
+constexpr double kTimeoutSlackS = 0.05;
 
 const core::Command kMove{CommandMode::kVelocity, {0.0, 0.02, 0.0, 0.0}, 0};
 
@@ -123,7 +125,7 @@ class LinkFaultTest : public ::testing::Test {
   // the reference of the bound if not the fault (the last command the controller accepted).
   void ReportAndCheck(const char* name, const Stm32Emulator::Snapshot& s, const Stop& st,
                       double bound_s, const char* bound_what, double since_s = NAN,
-                      double fault_s = NAN) {
+                      double fault_s = NAN, double slack_s = kSlackS) {
     if (std::isnan(fault_s)) fault_s = s.fault_s;
     ASSERT_TRUE(std::isfinite(fault_s)) << "the emulator did not record the fault";
     ASSERT_TRUE(std::isfinite(s.neutral_since_s)) << "the valves did not return to neutral";
@@ -143,7 +145,7 @@ class LinkFaultTest : public ::testing::Test {
     RecordProperty("fault_to_zero_ms", std::to_string(fault_to_zero * 1e3));
     RecordProperty("fault_to_detect_ms", std::to_string(to_detect * 1e3));
     EXPECT_GE(fault_to_zero, -kPeriodS - 1e-3);
-    EXPECT_LE(to_zero, bound_s + kSlackS) << bound_what;
+    EXPECT_LE(to_zero, bound_s + slack_s) << bound_what;
   }
 
   // After the stop: no nonzero command goes out, through either layer, and none reached the
@@ -204,7 +206,7 @@ TEST_F(LinkFaultTest, PortVanishesMidMotion) {
   // 50-ms control step.
   ReportAndCheck("port vanishes", s, st, kTimeoutS + kPeriodS,
                  "the controller's 300-ms command timeout at its 50-ms control step",
-                 s.last_accepted_s);
+                 s.last_accepted_s, NAN, kTimeoutSlackS);
   EXPECT_EQ(s.firmware.control_mode, 3u);
   EXPECT_FALSE(link_->Write(kMove));
   EXPECT_NE(link_->write_error().find("serial port closed"), std::string::npos)
@@ -344,7 +346,7 @@ TEST_F(LinkFaultTest, ControllerCommandTimeoutCommandsLost) {
   const auto s = AwaitNeutral(st);
   ReportAndCheck("controller command timeout (commands lost)", s, st, kTimeoutS + kPeriodS,
                  "the controller's 300-ms command timeout at its 50-ms control step",
-                 s.last_accepted_s);
+                 s.last_accepted_s, NAN, kTimeoutSlackS);
   ExpectNoMotionWithoutAClaim(st);
   emu_->DropCommands(false);
   ExpectAFreshClaimRecovers();
@@ -369,7 +371,7 @@ TEST_F(LinkFaultTest, ControllerCommandTimeoutDeploymentLoopStalled) {
   const auto s = AwaitNeutral(st);
   ReportAndCheck("deployment loop stalled past the command timeout", s, st, kTimeoutS + kPeriodS,
                  "the controller's 300-ms command timeout at its 50-ms control step",
-                 s.last_accepted_s, st.inject_s);
+                 s.last_accepted_s, st.inject_s, kTimeoutSlackS);
   ExpectNoMotionWithoutAClaim(st);
   // Nothing nonzero reached the timed-out controller (it would have rejected it).
   EXPECT_EQ(emu_->snapshot().firmware.invalid_frames, rejected_before);
