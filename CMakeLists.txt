@@ -4,6 +4,7 @@ project(autodig VERSION 0.1.0 LANGUAGES CXX)
 option(AUTODIG_SIM "Build the MuJoCo simulator, environments, trainer and evaluation" ON)
 option(AUTODIG_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUTODIG_NATIVE "Compile with -march=native (off for cross builds)" ON)
+option(AUTODIG_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments every library)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,6 +16,19 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# Fuzzing (fuzz/, scripts/fuzz.sh): every library is instrumented for libFuzzer's coverage and
+# for ASan + UBSan (UB aborts, so libFuzzer sees it as a crash); only the fuzz targets link the
+# fuzzer's main.
+if(AUTODIG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AUTODIG_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ "
+                        "-DCMAKE_C_COMPILER=clang), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(AutodigHelpers)
@@ -70,6 +84,10 @@ foreach(dir deploy apps bench)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+if(AUTODIG_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(AUTODIG_BUILD_TESTS)
   enable_testing()

@@ -451,23 +451,10 @@ void WriteDemo(const std::string& path, const DemoEpisode& e) {
   }
 }
 
-DemoEpisode ReadDemo(const std::string& path) {
-  std::lock_guard<std::mutex> lock(Hdf5Mutex());
-  QuietHdf5 quiet;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error(path + ": expected an episode file, not found");
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  const std::string size_text = ec ? std::string("size unknown") : std::to_string(size) + " bytes";
-  if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw std::runtime_error(path + ": expected an HDF5 file, got something else (" + size_text +
-                             ", no HDF5 signature: truncated or not an episode)");
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok())
-    throw std::runtime_error(path + ": expected a readable HDF5 file, cannot open it (" +
-                             size_text + "; corrupt or truncated)" + Hdf5Detail());
-  const Reader r{path, file.get()};
+namespace {
 
+// Reads and validates the episode in an opened file (ReadDemo, ReadDemoFromMemory).
+DemoEpisode ReadOpenDemo(const Reader& r) {
   const std::string schema = r.String("schema");
   if (schema != kDemoSchema)
     r.Fail("attribute schema",
@@ -555,6 +542,51 @@ DemoEpisode ReadDemo(const std::string& path) {
                             std::to_string(k) + "], got " + std::to_string(qvel_values[i]));
   }
   return e;
+}
+
+}  // namespace
+
+DemoEpisode ReadDemo(const std::string& path) {
+  std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  QuietHdf5 quiet;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + ": expected an episode file, not found");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  const std::string size_text = ec ? std::string("size unknown") : std::to_string(size) + " bytes";
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw std::runtime_error(path + ": expected an HDF5 file, got something else (" + size_text +
+                             ", no HDF5 signature: truncated or not an episode)");
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok())
+    throw std::runtime_error(path + ": expected a readable HDF5 file, cannot open it (" +
+                             size_text + "; corrupt or truncated)" + Hdf5Detail());
+  return ReadOpenDemo(Reader{path, file.get()});
+}
+
+DemoEpisode ReadDemoFromMemory(std::string_view bytes, const std::string& name) {
+  std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  QuietHdf5 quiet;
+  const std::string size_text = std::to_string(bytes.size()) + " bytes";
+  // H5Fis_hdf5's test: the superblock signature at offset 0, 512, 1024, 2048, ...
+  constexpr std::string_view kSignature("\211HDF\r\n\032\n", 8);
+  bool signature = false;
+  for (std::size_t at = 0; at + kSignature.size() <= bytes.size() && !signature;
+       at = at == 0 ? 512 : 2 * at)
+    signature = bytes.substr(at, kSignature.size()) == kSignature;
+  if (!signature)
+    throw std::runtime_error(name + ": expected an HDF5 file, got something else (" + size_text +
+                             ", no HDF5 signature: truncated or not an episode)");
+  // The core (memory) driver on a copy of the bytes, no backing store.
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, /*backing_store=*/0) < 0 ||
+      H5Pset_file_image(fapl.get(), const_cast<char*>(bytes.data()), bytes.size()) < 0)
+    throw std::runtime_error(name + ": cannot set up in-memory HDF5 access" + Hdf5Detail());
+  Id file(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!file.ok())
+    throw std::runtime_error(name + ": expected a readable HDF5 file, cannot open it (" +
+                             size_text + "; corrupt or truncated)" + Hdf5Detail());
+  return ReadOpenDemo(Reader{name, file.get()});
 }
 
 std::vector<float> DemoQvel(const DemoEpisode& e) {

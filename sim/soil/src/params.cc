@@ -50,6 +50,12 @@ SoilParams LoadSoilParams(const std::string& path) {
   return p;
 }
 
+SoilParams LoadSoilParamsFromString(const std::string& yaml, const std::string& name) {
+  SoilParams p = core::LoadConfigFromString<SoilParams>(yaml, name);
+  ValidateSoilParams(p, name);
+  return p;
+}
+
 SoilParams DefaultSoilParams() { return LoadSoilParams(core::AssetPath("soil/default.yaml")); }
 
 }  // namespace autodig::soil

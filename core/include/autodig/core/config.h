@@ -209,25 +209,8 @@ class YamlWriter {
   }
 };
 
-// Loads a YAML file into T (defaults for missing keys). Throws ConfigError naming the file.
-template <class T>
-T LoadConfig(const std::string& path, T value = T{}) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
-                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
-  }
-  YamlReader r(root, path);
-  value.Serialize(&r);
-  r.Finish();
-  return value;
-}
-
-// Loads from a YAML string (tests, inline configs); `name` stands for the file in errors.
+// Loads from YAML text into T (defaults for missing keys); `name` stands for the file in errors.
+// The one parser behind LoadConfig (and what the fuzz targets feed). Throws ConfigError.
 template <class T>
 T LoadConfigFromString(const std::string& text, const std::string& name = "<string>",
                        T value = T{}) {
@@ -235,13 +218,25 @@ T LoadConfigFromString(const std::string& text, const std::string& name = "<stri
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
-                      e.msg);
+    throw ConfigError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
+                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   YamlReader r(root, name);
   value.Serialize(&r);
   r.Finish();
   return value;
+}
+
+// Loads a YAML file into T (defaults for missing keys). Throws ConfigError naming the file.
+template <class T>
+T LoadConfig(const std::string& path, T value = T{}) {
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::runtime_error&) {
+    throw ConfigError(path + ": cannot open file");
+  }
+  return LoadConfigFromString<T>(text, path, std::move(value));
 }
 
 template <class T>

@@ -161,6 +161,8 @@ struct PlannerConfig {
 
 // assets/planning/planner.yaml.
 PlannerConfig LoadPlannerConfig(const std::string& path);
+// Same from YAML text; `name` stands for the file in errors.
+PlannerConfig LoadPlannerConfigFromString(const std::string& yaml, const std::string& name);
 PlannerConfig DefaultPlannerConfig();
 
 }  // namespace autodig::planning

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "autodig/training/demo.h"
@@ -33,6 +34,9 @@ void WriteDemo(const std::string& path, const DemoEpisode& episode);
 // got ..." on the first problem; a truncated or damaged file (a failed checksum, a short file)
 // is such an error too, with libhdf5's finding appended as "(HDF5: ...)".
 DemoEpisode ReadDemo(const std::string& path);
+// Same from the bytes of an episode file (libhdf5's core driver on a copy; no file is touched),
+// with the same checks and errors; `name` stands for the file in them.
+DemoEpisode ReadDemoFromMemory(std::string_view bytes, const std::string& name);
 
 // The /observations/qvel rows of `episode`: steps x kDemoQvelDim, qpos's kDemoQvelColumns.
 std::vector<float> DemoQvel(const DemoEpisode& episode);

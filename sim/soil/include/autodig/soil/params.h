@@ -241,6 +241,8 @@ void ValidateSoilParams(const SoilParams& p, const std::string& source = "<soil 
 
 // Loads a soil YAML file (defaults for missing keys) and validates it.
 SoilParams LoadSoilParams(const std::string& path);
+// Same from YAML text; `name` stands for the file in errors.
+SoilParams LoadSoilParamsFromString(const std::string& yaml, const std::string& name);
 // The shipped default, assets/soil/default.yaml.
 SoilParams DefaultSoilParams();
 
