@@ -39,9 +39,10 @@ constexpr KeyDef kVelocityKeys[] = {
 };
 
 void AppendFixed(std::string* out, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", kCommandDecimals, WireRound(v));
-  std::string s(buf);
+  // Fixed notation of any finite double: up to 309 digits before the point (DBL_MAX).
+  char buf[400];
+  const int n = std::snprintf(buf, sizeof buf, "%.*f", kCommandDecimals, WireRound(v));
+  std::string s(buf, std::size_t(n));
   // Trim trailing zeros, keep one decimal ("0.0", "0.25", "-0.0123").
   while (s.size() > 2 && s.back() == '0' && s[s.size() - 2] != '.') s.pop_back();
   *out += s;
@@ -316,6 +317,9 @@ double UnwrapSwingDeg(double reported_deg, std::optional<double> previous_deg) {
 double WireRound(double v) {
   if (!std::isfinite(v)) return v;
   const double scale = std::pow(10.0, kCommandDecimals);
+  // From 2^53 / scale on, v * scale has no fraction left to round (and for huge v it would
+  // overflow to inf): v is already what the wire carries.
+  if (std::fabs(v) >= 0x1p53 / scale) return v;
   const double r = std::round(v * scale) / scale;
   return r == 0.0 ? 0.0 : r;  // no "-0.0" on the wire
 }
@@ -450,7 +454,8 @@ std::string EncodeTelemetry(const TelemetryRow& row_in) {
   TelemetryRow row = row_in;  // the accessors take a mutable row
   std::string out(kTelemetrySchema);
   out.reserve(512);
-  char buf[48];
+  // One column: ',' and any finite double in fixed notation (up to 309 digits before the point).
+  char buf[400];
   for (std::size_t i = 1; i < kNumColumns; ++i) {
     const ColumnDef& c = kColumns[i];
     switch (c.kind) {

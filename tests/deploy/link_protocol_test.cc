@@ -67,6 +67,24 @@ TEST(CommandCodec, NonFiniteValueIsRefusedNamingTheKey) {
   }
 }
 
+// Found by fuzz/command_json_fuzz: a value of 1e57 and more was printed into a 64-byte buffer
+// (cut short: a different number on the wire), and WireRound overflowed to inf from ~1.8e302
+// (an "inf" on the wire). Any finite value must encode and parse back to WireRound of it.
+TEST(CommandCodec, HugeFiniteValuesRoundTripExactly) {
+  WireCommand m;
+  m.mode = core::CommandMode::kNormalized;
+  m.value = {1.1307188735114441e62, 2.8523226895910381e61, std::numeric_limits<double>::max(),
+             -std::numeric_limits<double>::max()};
+  m.aux = {6.0112320434619676e62, 9.007199254740993e9};
+  for (double v : m.value) EXPECT_EQ(WireRound(v), v);
+  const std::string line = EncodeCommand(m);
+  std::string error;
+  const auto back = ParseCommand(line, &error);
+  ASSERT_TRUE(back.has_value()) << error << "\n" << line;
+  for (std::size_t a = 0; a < 4; ++a) EXPECT_EQ(back->value[a], WireRound(m.value[a])) << a;
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(back->aux[k], WireRound(m.aux[k])) << k;
+}
+
 TEST(CommandCodec, RoundTripOfRandomCommands) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.2, 1.2);
@@ -246,6 +264,23 @@ TEST(TelemetryCodec, RoundTrip) {
   EXPECT_EQ(back->limit_mask, r.limit_mask);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(back->pos_mm[i], r.pos_mm[i], 5e-4);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(back->pid_out[i], r.pid_out[i], 5e-5);
+}
+
+// Found by fuzz/telemetry_csv_fuzz: a float column of 1e45 and more was printed into a 48-byte
+// buffer, cut short (no decimals, the following columns lost in the same snprintf's slot). Any
+// finite value must encode into a row that parses back to it.
+TEST(TelemetryCodec, HugeFiniteValuesRoundTrip) {
+  TelemetryRow row;
+  row.arm_angle_deg = 2.718399954737309e45;
+  row.pos_mm[0] = -std::numeric_limits<double>::max();
+  row.pid_out[2] = std::numeric_limits<double>::max();
+  std::string error;
+  const auto back = ParseTelemetry(EncodeTelemetry(row), &error);
+  ASSERT_TRUE(back.has_value()) << error;
+  EXPECT_EQ(back->arm_angle_deg, row.arm_angle_deg);
+  EXPECT_EQ(back->pos_mm[0], row.pos_mm[0]);
+  EXPECT_EQ(back->pid_out[2], row.pid_out[2]);
+  EXPECT_EQ(Split(EncodeTelemetry(row)).size(), TelemetryColumnCount());
 }
 
 TEST(TelemetryCodec, StrictParseNamesTheColumn) {
