@@ -147,14 +147,23 @@ Sequence DecodeSequence(const std::string& bytes, const std::string& what) {
   s.grid.cell = r.Get<double>("cell size");
   s.grid.nx = r.Get<std::int32_t>("nx");
   s.grid.ny = r.Get<std::int32_t>("ny");
-  if (!(s.grid.cell > 0.0) || s.grid.nx < 1 || s.grid.ny < 1 ||
+  // Finite origin and cell: a NaN would make every cell lookup (and the frames' grid check of
+  // EncodeSequence) fail.
+  if (!std::isfinite(s.grid.x_min) || !std::isfinite(s.grid.y_min) || !std::isfinite(s.grid.cell) ||
+      !(s.grid.cell > 0.0) || s.grid.nx < 1 || s.grid.ny < 1 ||
       std::int64_t(s.grid.nx) * s.grid.ny > (1 << 22))
-    r.Fail("bad grid geometry (cell " + std::to_string(s.grid.cell) + " m, " +
-           std::to_string(s.grid.nx) + " x " + std::to_string(s.grid.ny) + " cells)");
+    r.Fail("bad grid geometry (origin " + std::to_string(s.grid.x_min) + ", " +
+           std::to_string(s.grid.y_min) + " m, cell " + std::to_string(s.grid.cell) + " m, " +
+           std::to_string(s.grid.nx) + " x " + std::to_string(s.grid.ny) +
+           " cells; expected a finite origin, a finite cell > 0 and 1 to 2^22 cells)");
   s.z_min = r.Get<double>("z_min");
   s.z_max = r.Get<double>("z_max");
   s.min_points = r.Get<std::int32_t>("min_points");
   s.min_confidence = r.Get<double>("min_confidence");
+  if (!std::isfinite(s.z_min) || !std::isfinite(s.z_max) || !std::isfinite(s.min_confidence))
+    r.Fail("non-finite map settings (z_min " + std::to_string(s.z_min) + ", z_max " +
+           std::to_string(s.z_max) + ", min_confidence " + std::to_string(s.min_confidence) +
+           "; expected finite numbers)");
   const auto name_len = r.Get<std::uint32_t>("name length");
   if (name_len > r.left())
     r.Fail("truncated file: name length " + std::to_string(name_len) + " exceeds the " +

@@ -126,6 +126,24 @@ TEST(Sequence, DamagedFilesGiveClearErrors) {
   }
 }
 
+// Found by fuzz/sequence_fuzz: a NaN grid origin (or cell, or map setting) was read without
+// complaint, giving a sequence whose frames fail EncodeSequence's grid check and whose cell
+// lookups are meaningless. The header's doubles must be finite.
+TEST(Sequence, NonFiniteHeaderValuesAreRejected) {
+  const std::string good = EncodeSequence(MakeSequence(1));
+  const double nan = std::nan(""), inf = HUGE_VAL;
+  // Offsets in the header: x_min 16, y_min 24, cell 32, z_min 48, z_max 56, min_confidence 68.
+  const std::pair<std::size_t, double> cases[] = {{16, nan}, {24, nan},  {32, inf},
+                                                  {48, nan}, {56, -inf}, {68, nan}};
+  for (const auto& [offset, value] : cases) {
+    std::string bad = good;
+    std::memcpy(bad.data() + offset, &value, sizeof value);
+    const std::string e = ErrorOf(bad);
+    EXPECT_NE(e.find("/data/r1_i.adseq"), std::string::npos) << offset << ": " << e;
+    EXPECT_NE(e.find("finite"), std::string::npos) << offset << ": " << e;
+  }
+}
+
 TEST(Sequence, WriterRejectsMismatchedFrames) {
   Sequence s = MakeSequence(2);
   s.frames[1].map.grid.nx = 5;
