@@ -69,6 +69,16 @@ TEST(ConfigTest, WrongTypesAndChoicesAreRejected) {
   EXPECT_NE(ErrorOf("count: [1\n").find("malformed YAML"), std::string::npos);
 }
 
+// Found by fuzz/machine_yaml_fuzz: a list or mapping used as a key escaped Finish() as
+// YAML::TypedBadConversion (no file, no key) instead of a ConfigError.
+TEST(ConfigTest, NonScalarKeyIsAConfigErrorNamingTheFile) {
+  for (const char* text : {"? [a, b]\n: 1\n", "inner:\n  ? {x: 1}\n  : 2\n", "? \n: 3\n"}) {
+    const std::string e = ErrorOf(text);
+    EXPECT_NE(e.find("cfg.yaml"), std::string::npos) << text << ": " << e;
+    EXPECT_NE(e.find("as a key"), std::string::npos) << text << ": " << e;
+  }
+}
+
 TEST(ConfigTest, SaveThenLoadRoundTrips) {
   Outer o;
   o.count = 7;

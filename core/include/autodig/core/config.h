@@ -122,7 +122,15 @@ class YamlReader {
   void Finish() const {
     if (!node_.IsDefined() || node_.IsNull()) return;
     for (const auto& kv : node_) {
-      std::string k = kv.first.as<std::string>();
+      // A list or mapping as a key ("? [a, b]: 1") names no field.
+      if (!kv.first.IsScalar())
+        Fail(prefix_.empty() ? "<root>" : prefix_,
+             std::string("expected field names as keys, got a ") +
+                 (kv.first.IsMap()        ? "mapping"
+                  : kv.first.IsSequence() ? "list"
+                                          : "null") +
+                 " as a key");
+      const std::string& k = kv.first.Scalar();
       if (!seen_.count(k)) {
         std::string known;
         for (const auto& s : seen_all_) known += (known.empty() ? "" : ", ") + s;
