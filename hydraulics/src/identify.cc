@@ -266,7 +266,8 @@ std::vector<LogSample> ReadIdentificationLog(const std::string& path) {
 std::string FormatIdentificationLog(const std::vector<LogSample>& samples) {
   std::string out = "time_s,axis,action,position\n";
   out.reserve(samples.size() * 40 + out.size());
-  char buf[128];
+  // A line: %.4f of any finite time (up to 309 digits before the point) and the rest.
+  char buf[512];
   for (const LogSample& s : samples) {
     std::snprintf(buf, sizeof buf, "%.4f,%s,%.6g,%.9g\n", s.time_s,
                   std::string(core::kAxisNames[s.axis]).c_str(), s.action, s.position);

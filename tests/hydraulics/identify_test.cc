@@ -122,6 +122,22 @@ TEST(IdentifyTest, CsvRoundTrip) {
   EXPECT_EQ(v[0].time_s, 1.0);
 }
 
+// Found by fuzz/ident_log_fuzz: a time of 1e300 (a valid finite number in a log) was printed
+// into a 128-byte buffer, cut short without its axis, action, position and newline, so the
+// written log did not parse.
+TEST(IdentifyTest, CsvRoundTripOfHugeValues) {
+  const std::vector<LogSample> in = {{1e300, core::kStick, -1.0, -1e300},
+                                     {1.7976931348623157e308, core::kStick, 0.5, 2.0}};
+  const std::vector<LogSample> out = ParseIdentificationLog(FormatIdentificationLog(in), "x");
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    EXPECT_EQ(out[i].axis, in[i].axis);
+    EXPECT_DOUBLE_EQ(out[i].time_s, in[i].time_s);
+    EXPECT_DOUBLE_EQ(out[i].action, in[i].action);
+    EXPECT_DOUBLE_EQ(out[i].position, in[i].position);
+  }
+}
+
 TEST(IdentifyTest, MalformedLogsNameFileLineAndColumn) {
   const std::string head = "time_s,axis,action,position\n";
   std::string m = ErrorOf(head + "0.0,boom,0.1,0.1\n0.05,boom,abc,0.1\n");
