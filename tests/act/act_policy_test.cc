@@ -231,6 +231,39 @@ TEST(ActCheckpoint, WrongTensorsAndNonFiniteWeightsAreRejected) {
   std::filesystem::remove(path);
 }
 
+// Found by fuzz/act_checkpoint_fuzz: the element count of a shape was a signed 64-bit product,
+// so two 2^32 dimensions overflowed (UB), wrapping to 0 and letting an empty tensor claim a
+// shape of 2^64 values. Refused now, on writing and on reading, naming the file and the tensor.
+TEST(ActCheckpoint, ShapeWhoseCountOverflowsIsRejected) {
+  ActCheckpoint c;
+  c.model.qpos_dim = 1;
+  c.model.action_dim = 1;
+  c.norm = {{0.0f}, {1.0f}, {0.0f}, {1.0f}};
+  c.tensors.push_back(NamedTensor{"huge", {std::int64_t(1) << 32, std::int64_t(1) << 32}, {}});
+  EXPECT_THROW(EncodeActCheckpoint(c), CheckpointError);
+  // The same tensor in a file (framed by hand: the encoder refuses it).
+  policy::ByteWriter p;
+  p.Str(kActSchema);
+  p.Str(core::ConfigToYaml(c.model));
+  for (const auto* v :
+       {&c.norm.qpos_mean, &c.norm.qpos_std, &c.norm.action_mean, &c.norm.action_std})
+    p.Vec(*v);
+  p.U64(1);
+  p.Str("huge");
+  p.Vec(c.tensors[0].shape);
+  p.Vec(c.tensors[0].data);
+  p.U64(0);
+  constexpr char kMagic[8] = {'A', 'U', 'T', 'O', 'D', 'I', 'G', 'A'};
+  try {
+    DecodeActCheckpoint(policy::FramePayload(kMagic, kActCheckpointVersion, p.bytes()), "h.ckpt");
+    ADD_FAILURE() << "no error";
+  } catch (const CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("h.ckpt"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'huge'"), std::string::npos) << msg;
+  }
+}
+
 TEST(ActPolicy, NonFiniteInputIsRefusedAndOutputsAreClampedAndFinite) {
   ActPolicy p(RandomCheckpoint(TinyModel()));
   Obs o = MakeObs(24, 32);

@@ -46,17 +46,29 @@ void Validate(const ActCheckpoint& c, const std::string& name) {
   for (const auto& t : c.tensors) {
     if (!seen.insert(t.name).second)
       throw CheckpointError(name + ": tensor '" + t.name + "' appears twice");
-    std::int64_t count = 1;
+    bool empty = false;
     for (std::int64_t d : t.shape) {
       if (d < 0 || d > (std::int64_t(1) << 32))
         throw CheckpointError(name + ": tensor '" + t.name + "' has a bad dimension " +
                               std::to_string(d));
-      count *= d;
+      empty = empty || d == 0;
     }
-    if (std::size_t(count) != t.data.size())
+    // The product of the dimensions, stopped once it exceeds the values present: a product of
+    // several 2^32 dimensions would overflow (and could wrap to the count of an empty tensor).
+    std::uint64_t count = empty ? 0 : 1;
+    bool too_many = false;
+    for (std::size_t i = 0; i < t.shape.size() && !empty && !too_many; ++i) {
+      const auto d = std::uint64_t(t.shape[i]);
+      too_many = count > t.data.size() / d;
+      count *= too_many ? 1 : d;
+    }
+    if (too_many || count != t.data.size()) {
+      std::string shape;
+      for (std::int64_t d : t.shape) shape += (shape.empty() ? "" : ", ") + std::to_string(d);
       throw CheckpointError(name + ": tensor '" + t.name + "' has " +
-                            std::to_string(t.data.size()) + " values, its shape needs " +
-                            std::to_string(count));
+                            std::to_string(t.data.size()) + " values, its shape [" + shape +
+                            "] needs " + (too_many ? "more" : std::to_string(count)));
+    }
     CheckFinite(t.data, name, "tensor '" + t.name + "'");
   }
 }
