@@ -381,6 +381,37 @@ TEST_F(DemoDatasetTest, ImageDataset) {
                   img, "not a dataset");
 }
 
+// Found by fuzz/demo_hdf5_fuzz (a hand-built 2-kB episode): a chunked dataset whose chunks were
+// never written reads as fill values, so a tiny file declaring [T, 32768, 32768, 3] images made
+// ReadDemo allocate T x 3 GB (out of memory, or std::bad_alloc for a large T). The bytes a
+// shape promises must be stored in the file.
+TEST_F(DemoDatasetTest, ShapesBeyondTheStoredDataAreRefusedBeforeAllocating) {
+  const char* img = "/observations/images/front";
+  const std::string path = Damaged([&](hid_t f) {
+    ASSERT_GE(H5Ldelete(f, img, H5P_DEFAULT), 0);
+    const hsize_t dims[4] = {5, 32768, 32768, 3}, chunk[4] = {1, 64, 64, 3};
+    const hid_t space = H5Screate_simple(4, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 4, chunk);
+    const hid_t ds =
+        H5Dcreate2(f, img, H5T_STD_U8LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);  // no data
+    ASSERT_GE(ds, 0);
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+  });
+  ExpectReadError(path, img, "stores only");
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    ReadDemoFromMemory(bytes, "mem.hdf5");
+    ADD_FAILURE() << "ReadDemoFromMemory accepted the file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mem.hdf5: /observations/images/front"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(DemoDatasetTest, QposDataset) {
   const char* q = "/observations/qpos";
   ExpectReadError(Damaged([&](hid_t f) { H5Ldelete(f, q, H5P_DEFAULT); }), q, "missing");

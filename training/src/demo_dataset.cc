@@ -508,6 +508,26 @@ DemoEpisode ReadOpenDemo(const Reader& r) {
   e.height = int(idims[1]);
   e.width = int(idims[2]);
 
+  // What the shapes promise must be in the file before it is allocated: a dataset's chunks may
+  // be absent (read as fill values), so a file of a few kB could otherwise make us allocate
+  // gigabytes, and T x H x W x 3 could overflow. Deflate expands at most ~1032:1 (the images
+  // are the only compressed dataset).
+  const std::uint64_t frame_bytes = idims[1] * idims[2] * 3;  // <= 3 * 2^30
+  constexpr std::uint64_t kMaxImageBytes = std::uint64_t(1) << 40;
+  if (t > kMaxImageBytes / frame_bytes)
+    r.Fail(image_path, "expected at most 2^40 bytes of images, got shape " + ShapeString(idims));
+  auto stored = [&](const Id& ds, const std::string& where, std::uint64_t bytes) {
+    const std::uint64_t have = H5Dget_storage_size(ds.get());
+    if (bytes > 1032 * have + 65536)
+      r.Fail(where, "expected the " + std::to_string(bytes) +
+                        " bytes its shape needs in the file, it stores only " +
+                        std::to_string(have) + " (truncated or damaged)");
+  };
+  stored(images, image_path, t * frame_bytes);
+  stored(qpos, kQposPath, t * kDemoProprioDim * sizeof(float));
+  stored(action, kActionPath, t * kDemoActionDim * sizeof(float));
+  if (qvel.ok()) stored(qvel, kQvelPath, t * kDemoQvelDim * sizeof(float));
+
   e.images.resize(std::size_t(t) * idims[1] * idims[2] * 3);
   e.qpos.resize(std::size_t(t) * kDemoProprioDim);
   e.actions.resize(std::size_t(t) * kDemoActionDim);
