@@ -451,23 +451,10 @@ void WriteDemo(const std::string& path, const DemoEpisode& e) {
   }
 }
 
-DemoEpisode ReadDemo(const std::string& path) {
-  std::lock_guard<std::mutex> lock(Hdf5Mutex());
-  QuietHdf5 quiet;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error(path + ": expected an episode file, not found");
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  const std::string size_text = ec ? std::string("size unknown") : std::to_string(size) + " bytes";
-  if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw std::runtime_error(path + ": expected an HDF5 file, got something else (" + size_text +
-                             ", no HDF5 signature: truncated or not an episode)");
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok())
-    throw std::runtime_error(path + ": expected a readable HDF5 file, cannot open it (" +
-                             size_text + "; corrupt or truncated)" + Hdf5Detail());
-  const Reader r{path, file.get()};
+namespace {
 
+// Reads and validates the episode in an opened file (ReadDemo, ReadDemoFromMemory).
+DemoEpisode ReadOpenDemo(const Reader& r) {
   const std::string schema = r.String("schema");
   if (schema != kDemoSchema)
     r.Fail("attribute schema",
@@ -521,6 +508,26 @@ DemoEpisode ReadDemo(const std::string& path) {
   e.height = int(idims[1]);
   e.width = int(idims[2]);
 
+  // What the shapes promise must be in the file before it is allocated: a dataset's chunks may
+  // be absent (read as fill values), so a file of a few kB could otherwise make us allocate
+  // gigabytes, and T x H x W x 3 could overflow. Deflate expands at most ~1032:1 (the images
+  // are the only compressed dataset).
+  const std::uint64_t frame_bytes = idims[1] * idims[2] * 3;  // <= 3 * 2^30
+  constexpr std::uint64_t kMaxImageBytes = std::uint64_t(1) << 40;
+  if (t > kMaxImageBytes / frame_bytes)
+    r.Fail(image_path, "expected at most 2^40 bytes of images, got shape " + ShapeString(idims));
+  auto stored = [&](const Id& ds, const std::string& where, std::uint64_t bytes) {
+    const std::uint64_t have = H5Dget_storage_size(ds.get());
+    if (bytes > 1032 * have + 65536)
+      r.Fail(where, "expected the " + std::to_string(bytes) +
+                        " bytes its shape needs in the file, it stores only " +
+                        std::to_string(have) + " (truncated or damaged)");
+  };
+  stored(images, image_path, t * frame_bytes);
+  stored(qpos, kQposPath, t * kDemoProprioDim * sizeof(float));
+  stored(action, kActionPath, t * kDemoActionDim * sizeof(float));
+  if (qvel.ok()) stored(qvel, kQvelPath, t * kDemoQvelDim * sizeof(float));
+
   e.images.resize(std::size_t(t) * idims[1] * idims[2] * 3);
   e.qpos.resize(std::size_t(t) * kDemoProprioDim);
   e.actions.resize(std::size_t(t) * kDemoActionDim);
@@ -555,6 +562,51 @@ DemoEpisode ReadDemo(const std::string& path) {
                             std::to_string(k) + "], got " + std::to_string(qvel_values[i]));
   }
   return e;
+}
+
+}  // namespace
+
+DemoEpisode ReadDemo(const std::string& path) {
+  std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  QuietHdf5 quiet;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + ": expected an episode file, not found");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  const std::string size_text = ec ? std::string("size unknown") : std::to_string(size) + " bytes";
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw std::runtime_error(path + ": expected an HDF5 file, got something else (" + size_text +
+                             ", no HDF5 signature: truncated or not an episode)");
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok())
+    throw std::runtime_error(path + ": expected a readable HDF5 file, cannot open it (" +
+                             size_text + "; corrupt or truncated)" + Hdf5Detail());
+  return ReadOpenDemo(Reader{path, file.get()});
+}
+
+DemoEpisode ReadDemoFromMemory(std::string_view bytes, const std::string& name) {
+  std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  QuietHdf5 quiet;
+  const std::string size_text = std::to_string(bytes.size()) + " bytes";
+  // H5Fis_hdf5's test: the superblock signature at offset 0, 512, 1024, 2048, ...
+  constexpr std::string_view kSignature("\211HDF\r\n\032\n", 8);
+  bool signature = false;
+  for (std::size_t at = 0; at + kSignature.size() <= bytes.size() && !signature;
+       at = at == 0 ? 512 : 2 * at)
+    signature = bytes.substr(at, kSignature.size()) == kSignature;
+  if (!signature)
+    throw std::runtime_error(name + ": expected an HDF5 file, got something else (" + size_text +
+                             ", no HDF5 signature: truncated or not an episode)");
+  // The core (memory) driver on a copy of the bytes, no backing store.
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, /*backing_store=*/0) < 0 ||
+      H5Pset_file_image(fapl.get(), const_cast<char*>(bytes.data()), bytes.size()) < 0)
+    throw std::runtime_error(name + ": cannot set up in-memory HDF5 access" + Hdf5Detail());
+  Id file(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!file.ok())
+    throw std::runtime_error(name + ": expected a readable HDF5 file, cannot open it (" +
+                             size_text + "; corrupt or truncated)" + Hdf5Detail());
+  return ReadOpenDemo(Reader{name, file.get()});
 }
 
 std::vector<float> DemoQvel(const DemoEpisode& e) {

@@ -122,7 +122,15 @@ class YamlReader {
   void Finish() const {
     if (!node_.IsDefined() || node_.IsNull()) return;
     for (const auto& kv : node_) {
-      std::string k = kv.first.as<std::string>();
+      // A list or mapping as a key ("? [a, b]: 1") names no field.
+      if (!kv.first.IsScalar())
+        Fail(prefix_.empty() ? "<root>" : prefix_,
+             std::string("expected field names as keys, got a ") +
+                 (kv.first.IsMap()        ? "mapping"
+                  : kv.first.IsSequence() ? "list"
+                                          : "null") +
+                 " as a key");
+      const std::string& k = kv.first.Scalar();
       if (!seen_.count(k)) {
         std::string known;
         for (const auto& s : seen_all_) known += (known.empty() ? "" : ", ") + s;
@@ -209,25 +217,8 @@ class YamlWriter {
   }
 };
 
-// Loads a YAML file into T (defaults for missing keys). Throws ConfigError naming the file.
-template <class T>
-T LoadConfig(const std::string& path, T value = T{}) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
-                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
-  }
-  YamlReader r(root, path);
-  value.Serialize(&r);
-  r.Finish();
-  return value;
-}
-
-// Loads from a YAML string (tests, inline configs); `name` stands for the file in errors.
+// Loads from YAML text into T (defaults for missing keys); `name` stands for the file in errors.
+// The one parser behind LoadConfig (and what the fuzz targets feed). Throws ConfigError.
 template <class T>
 T LoadConfigFromString(const std::string& text, const std::string& name = "<string>",
                        T value = T{}) {
@@ -235,13 +226,25 @@ T LoadConfigFromString(const std::string& text, const std::string& name = "<stri
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
-                      e.msg);
+    throw ConfigError(name + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
+                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   YamlReader r(root, name);
   value.Serialize(&r);
   r.Finish();
   return value;
+}
+
+// Loads a YAML file into T (defaults for missing keys). Throws ConfigError naming the file.
+template <class T>
+T LoadConfig(const std::string& path, T value = T{}) {
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::runtime_error&) {
+    throw ConfigError(path + ": cannot open file");
+  }
+  return LoadConfigFromString<T>(text, path, std::move(value));
 }
 
 template <class T>
