@@ -72,10 +72,11 @@ hydraulics:
     end_stop_max: 0.160
     overtravel: 0.010        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
-  # Electric swing: u = +-1 (the STM32's 20 % drive limit) gives the rate limit.
+  # Electric swing (see training.yaml): the firmware's 0.34 rad/s reference cap; full drive a
+  # few % off the feedforward's 50 deg/s.
   swing:
-    positive: {dead_zone: 0.140, speed_limit: 0.33, lag_s: 0.29, stall_load: 55}
-    negative: {dead_zone: 0.160, speed_limit: 0.36, lag_s: 0.21, stall_load: 63}
+    positive: {dead_zone: 0.140, speed_limit: 0.34, full_valve_speed: 0.84, lag_s: 0.29, stall_load: 55}
+    negative: {dead_zone: 0.160, speed_limit: 0.34, full_valve_speed: 0.90, lag_s: 0.21, stall_load: 63}
     end_stop_min: -1.9198621771937625
     end_stop_max: 1.9198621771937625
     assist_speedup_max: 1.0
@@ -95,3 +96,4 @@ controller:
   command_timeout_s: 0.3
   reject_stale_seq: true
   swing_max_percent: 20
+  swing_reference_max_radps: 0.34

@@ -73,10 +73,15 @@ hydraulics:
     end_stop_max: 0.160
     overtravel: 0.010        # past the firmware limit, as the real sweeps reach
     assist_speedup_max: 1.0
-  # Electric swing: u = +-1 (the STM32's 20 % drive limit) gives the rate limit.
+  # Electric swing, u = +-1 at the STM32's 20 % drive limit. speed_limit: the firmware's cap on
+  # the swing reference (SWING_REFERENCE_MAX_RAD_S, 0.34 rad/s), the fastest it is commanded.
+  # full_valve_speed: 50 deg/s at u = 1, what the firmware's loop feedforward (1/50 per deg/s)
+  # is calibrated to, as its cylinder feedforwards match the cylinders' full-valve speeds in the
+  # real sweeps (no swing sweep is published; this is the evidence). At 0.35 rad/s full drive
+  # (the earlier reading) the P loop settled at about half its reference: 0.15 rad/s.
   swing:
-    positive: {dead_zone: 0.12, speed_limit: 0.35, lag_s: 0.25, stall_load: 60}
-    negative: {dead_zone: 0.14, speed_limit: 0.35, lag_s: 0.25, stall_load: 60}
+    positive: {dead_zone: 0.12, speed_limit: 0.34, full_valve_speed: 0.873, lag_s: 0.25, stall_load: 60}
+    negative: {dead_zone: 0.14, speed_limit: 0.34, full_valve_speed: 0.873, lag_s: 0.25, stall_load: 60}
     end_stop_min: -1.9198621771937625
     end_stop_max: 1.9198621771937625
     assist_speedup_max: 1.0
@@ -96,3 +101,4 @@ controller:
   command_timeout_s: 0.3
   reject_stale_seq: true
   swing_max_percent: 20
+  swing_reference_max_radps: 0.34

@@ -16,7 +16,7 @@ core::AxisArray JoystickForVelocity(const hydraulics::MachineParams& machine,
     if (!std::isfinite(v[i]) || v[i] == 0.0) continue;
     const bool pos = v[i] > 0;
     const hydraulics::DirectionParams& d = machine.hydraulics.axis[i].dir(pos);
-    const double mag = std::min(std::abs(v[i]) / d.speed_limit, 1.0);
+    const double mag = std::min(std::abs(v[i]) / d.valve_speed(), 1.0);
     if (mag < min_speed_fraction) continue;
     double u = d.dead_zone + mag * (1.0 - d.dead_zone);
     u = std::max(u, machine.controller.manual_dead_zone[i] + dead_zone_step);

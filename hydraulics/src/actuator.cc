@@ -11,7 +11,7 @@ double ValveToSpeed(const AxisHydraulicParams& p, double u) {
   const DirectionParams& d = p.dir(u > 0.0);
   const double mag = std::abs(u);
   if (mag <= d.dead_zone) return 0.0;
-  const double speed = d.speed_limit * (mag - d.dead_zone) / (1.0 - d.dead_zone);
+  const double speed = d.valve_speed() * (mag - d.dead_zone) / (1.0 - d.dead_zone);
   return u > 0.0 ? speed : -speed;
 }
 

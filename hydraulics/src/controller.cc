@@ -81,7 +81,10 @@ core::AxisArray ControllerStep(const ControllerParams& p, ControllerState* s,
       const double a = s->command[i];
       u = std::abs(a) <= p.manual_dead_zone[i] ? 0.0 : a;
     } else if (s->mode == ControlMode::kVelocity) {
-      const double r = ToLoopUnits(axis, s->command[i]);
+      double ref = s->command[i];
+      if (axis == core::kSwing)
+        ref = std::clamp(ref, -p.swing_reference_max_radps, p.swing_reference_max_radps);
+      const double r = ToLoopUnits(axis, ref);
       const double vm = std::isfinite(measured_velocity[i])
                             ? ToLoopUnits(axis, measured_velocity[i] * kCommandToRate[i])
                             : r;  // no measurement: feedforward only

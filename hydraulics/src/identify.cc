@@ -389,7 +389,9 @@ MachineParams ApplyIdentification(const MachineParams& base, const IdentifyResul
       if (!f.ok) continue;
       DirectionParams& p = d == 0 ? m.hydraulics.axis[ai].positive : m.hydraulics.axis[ai].negative;
       if (f.dead_zone_identified) p.dead_zone = f.dead_zone;
-      p.speed_limit = f.speed_limit;
+      // The fit is the full-valve speed: the plant's. Where the axis' command limit is set apart
+      // from it (the swing's firmware cap), only the plant's speed changes.
+      (p.full_valve_speed > 0.0 ? p.full_valve_speed : p.speed_limit) = f.speed_limit;
     }
   return m;
 }

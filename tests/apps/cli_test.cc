@@ -183,7 +183,7 @@ TEST(CliSimTest, ScheduleMovesEachAxisAtItsLimitAndNothingInsideTheDeadZone) {
     // Configured limit in telemetry units: mm/s for cylinders (encoder sign), deg/s for swing.
     const double unit = s.axis == core::kSwing ? core::RadToDeg(1.0) : 1e3;
     const double expected =
-        s.action * hydraulics::kCommandToRate[s.axis] * dir_params.speed_limit * unit;
+        s.action * hydraulics::kCommandToRate[s.axis] * dir_params.valve_speed() * unit;
     const double measured = Slope(csv, PosColumn(s.axis), s.t1 - kWindow, s.t1);
     std::printf("%-6s action %+.0f: %8.3f %s (configured %8.3f)\n",
                 std::string(core::kAxisNames[s.axis]).c_str(), s.action, measured,
@@ -264,9 +264,9 @@ TEST(CliIdentifyTest, GeneratedLogOfTheRealMachineIsRecoveredWithinFivePercent) 
       const std::string name(core::kAxisNames[a]);
       std::printf("%-6s %s: dead zone %.4f (true %.4f, base %.4f), speed %.5f (true %.5f)\n",
                   name.c_str(), d == 0 ? "+" : "-", f.dead_zone, t.dead_zone, b.dead_zone,
-                  f.speed_limit, t.speed_limit);
+                  f.valve_speed(), t.valve_speed());
       EXPECT_NEAR(f.dead_zone, t.dead_zone, 0.05 * t.dead_zone) << name << " dir " << d;
-      EXPECT_NEAR(f.speed_limit, t.speed_limit, 0.05 * t.speed_limit) << name << " dir " << d;
+      EXPECT_NEAR(f.valve_speed(), t.valve_speed(), 0.05 * t.valve_speed()) << name << " dir " << d;
     }
   }
   // The fit moved away from the base machine where the two differ by more than the tolerance

@@ -96,11 +96,16 @@ std::map<std::string, std::map<std::string, std::string>> DocumentedDifferences(
   std::map<std::string, std::map<std::string, std::string>> d;
   // The emulator's "real" machine: the training machine (the struct defaults) with its
   // identified per-direction hydraulics; 4 axes x 2 directions x these 4 fields, nothing else.
+  // The swing's speed_limit is the firmware's reference cap, the same on both; its plant speed
+  // is full_valve_speed.
   for (const char* axis : {"boom", "stick", "bucket", "swing"})
     for (const char* dir : {"positive", "negative"})
-      for (const char* field : {"dead_zone", "lag_s", "speed_limit", "stall_load"})
+      for (const char* field : {"dead_zone", "lag_s", "speed_limit", "stall_load"}) {
+        const bool swing = std::string(axis) == "swing";
+        if (swing && std::string(field) == "speed_limit") field = "full_valve_speed";
         d["machines/real.yaml"][std::string("hydraulics.") + axis + "." + dir + "." + field] =
             "the real unit's hydraulics differ from the training machine's (real.yaml header)";
+      }
 #ifdef AUTODIG_HAS_ACT  // without libtorch act.yaml is listed as not checked
   auto& act = d["training/act.yaml"];
   act["train.total_steps"] =

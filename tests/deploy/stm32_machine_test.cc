@@ -223,8 +223,10 @@ TEST_F(LinkTest, WatchdogDropsToSafeZeroAndIsReported) {
     if (State().lifecycle == Lifecycle::kSafeZero) dropped_s = m_->last_row_time_s();
   }
   ASSERT_GT(dropped_s, 0) << "no drop to safe zero";
+  // The controller times out 300 ms after it took the command; the ack is seen here one row
+  // later at most, so on a loaded host `after` may read up to a period (50 ms) short of 0.30.
   const double after = dropped_s - *m_->AckTime(last);
-  EXPECT_GT(after, 0.25);
+  EXPECT_GT(after, 0.24);
   EXPECT_LT(after, 0.40);
   const core::MachineState s = State();
   EXPECT_TRUE(s.command_timed_out);
@@ -451,7 +453,9 @@ TEST_F(LinkTest, EachAxisMovesTheWayTheWireSignTableSaysInBothSchemas) {
       }
       for (int b = 0; b < 4; ++b) {
         if (b != a) {
-          EXPECT_NEAR(Reading(after, b), Reading(before, b), 0.6) << b;  // coasting
+          // Coasting: 0.6 mm on a cylinder; the swing (50 deg/s at full drive, a 0.25-s lag)
+          // coasts up to a degree after a manual +0.6 before the next axis starts.
+          EXPECT_NEAR(Reading(after, b), Reading(before, b), b == 3 ? 1.0 : 0.6) << b;
         }
       }
     }

@@ -203,7 +203,7 @@ TEST(DigDemonstratorTest, JoystickInvertsTheValveCurve) {
   for (std::size_t a = 0; a < core::kNumAxes; ++a)
     for (double frac : {-1.0, -0.7, -0.3, 0.3, 0.6, 1.0}) {
       const hydraulics::DirectionParams& d = p.hydraulics.axis[a].dir(frac > 0);
-      const double v = frac * d.speed_limit;
+      const double v = frac * d.valve_speed();
       core::AxisArray want{0, 0, 0, 0};
       want[a] = v;
       const double u = JoystickForVelocity(p, want)[a];

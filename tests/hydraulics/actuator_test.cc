@@ -80,7 +80,10 @@ TEST(ActuatorTest, FullValveReachesTheSpeedLimitOfEachDirection) {
   }
   // Bucket explicitly: +1 shortens the cylinder (negative encoder rate).
   EXPECT_LT(Hold(p, {0, 0, 1.0, 0}, 1.0).velocity[core::kBucket], 0.0);
-  EXPECT_NEAR(Hold(p, {0, 0, 0, 1.0}, 5.0).velocity[core::kSwing], 0.35, 1e-9);
+  // The swing at full drive: 50 deg/s, what the firmware's feedforward is calibrated to (its
+  // speed_limit, 0.34 rad/s, is the firmware's reference cap).
+  EXPECT_NEAR(Hold(p, {0, 0, 0, 1.0}, 5.0).velocity[core::kSwing], 0.873, 1e-8);  // lag settled
+  EXPECT_EQ(p[core::kSwing].positive.speed_limit, 0.34);
 }
 
 TEST(ActuatorTest, LinearBetweenDeadZoneAndFullValve) {
@@ -103,7 +106,7 @@ TEST(ActuatorTest, FirstOrderLagWithTheDirectionsTimeConstant) {
       const core::AxisArray x = MidPositions(p);
       const int n = 10;
       for (int k = 0; k < n; ++k) ActuatorStep(p, &s, u, kZero, x, kDt);
-      const double target = sign * kCommandToRate[i] * d.speed_limit;
+      const double target = sign * kCommandToRate[i] * d.valve_speed();
       EXPECT_NEAR(s.velocity[i], target * (1.0 - std::exp(-n * kDt / d.lag_s)),
                   1e-12 * std::abs(target))
           << core::kAxisNames[i];

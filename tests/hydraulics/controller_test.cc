@@ -96,7 +96,7 @@ TEST(ControllerTest, FullManualActionReachesEachDirectionsSpeedLimit) {
     r.Send(CommandMode::kNormalized, kZero);
     r.Drive(CommandMode::kNormalized, {sign, sign, sign, sign}, 6.0);  // swing lag 0.25 s
     for (std::size_t i = 0; i < core::kNumAxes; ++i) {
-      const double limit = r.hp.axis[i].dir(sign > 0).speed_limit;
+      const double limit = r.hp.axis[i].dir(sign > 0).valve_speed();
       EXPECT_NEAR(r.as.velocity[i] * kCommandToRate[i], sign * limit, 1e-9 * limit)
           << core::kAxisNames[i];
     }
@@ -119,6 +119,22 @@ double LoopFixedPoint(const ControllerParams& cp, const HydraulicParams& hp, cor
     (g(m) - m > 0 ? lo : hi) = m;
   }
   return FromLoopUnits(a, 0.5 * (lo + hi));
+}
+
+// The firmware clamps the swing reference to 0.34 rad/s, and its feedforward (1/50 per deg/s)
+// is calibrated to the swing's full-drive speed: the swing settles close to its reference (at
+// the old 0.35-rad/s full drive it settled near half of it; now within the dead zone's 15 %).
+TEST(ControllerTest, SwingReferenceIsCappedAndTracked) {
+  for (double ref : {0.34, 0.6, -0.34, -2.0}) {
+    Rig r;
+    r.Send(CommandMode::kVelocity, kZero);
+    r.Drive(CommandMode::kVelocity, {0, 0, 0, ref}, 4.0);
+    const double capped = std::clamp(ref, -0.34, 0.34);
+    EXPECT_EQ(r.cs.v_ref_loop[core::kSwing], ToLoopUnits(core::kSwing, capped)) << ref;
+    EXPECT_NEAR(r.as.velocity[core::kSwing], capped, 0.2 * 0.34) << ref;
+    EXPECT_NEAR(r.as.velocity[core::kSwing], LoopFixedPoint(r.cp, r.hp, core::kSwing, capped), 1e-6)
+        << ref;
+  }
 }
 
 TEST(ControllerTest, VelocityModeSettlesAtTheLoopsFixedPoint) {

@@ -20,7 +20,7 @@ MachineParams Hidden(std::uint64_t seed) {
   for (auto& ax : m.hydraulics.axis)
     for (DirectionParams* d : {&ax.positive, &ax.negative}) {
       d->dead_zone *= 1.0 + 0.25 * u(rng);
-      d->speed_limit *= 1.0 + 0.25 * u(rng);
+      (d->full_valve_speed > 0 ? d->full_valve_speed : d->speed_limit) *= 1.0 + 0.25 * u(rng);
       d->lag_s *= 1.0 + 0.3 * u(rng);
     }
   return m;
@@ -51,7 +51,7 @@ TEST(IdentifyTest, RecoversHiddenDeadZonesAndSpeedLimitsWithin5Percent) {
         ASSERT_TRUE(f.ok) << what;
         EXPECT_GE(f.holds, 5) << what;
         EXPECT_NEAR(f.dead_zone, truth.dead_zone, 0.05 * truth.dead_zone) << what;
-        EXPECT_NEAR(f.speed_limit, truth.speed_limit, 0.05 * truth.speed_limit) << what;
+        EXPECT_NEAR(f.speed_limit, truth.valve_speed(), 0.05 * truth.valve_speed()) << what;
       }
   }
 }
@@ -70,7 +70,7 @@ TEST(IdentifyTest, WithoutNoiseTheFitIsNearlyExact) {
     for (int d = 0; d < 2; ++d) {
       const DirectionParams& truth = hidden.hydraulics.axis[i].dir(d == 0);
       EXPECT_NEAR(r.fit[i][d].dead_zone, truth.dead_zone, 0.01 * truth.dead_zone);
-      EXPECT_NEAR(r.fit[i][d].speed_limit, truth.speed_limit, 0.01 * truth.speed_limit);
+      EXPECT_NEAR(r.fit[i][d].speed_limit, truth.valve_speed(), 0.01 * truth.valve_speed());
     }
 }
 

@@ -46,16 +46,17 @@ TEST(ActionFilterTest, EachAxisAndDirectionIsScaledByItsOwnLimit) {
 }
 
 TEST(ActionFilterTest, DefaultLimitsAreTheTrainingMachinesPerDirection) {
-  // The paper's speed limits (assets/machines/training.yaml): cylinders m/s, swing rad/s.
+  // The paper's speed limits (assets/machines/training.yaml): cylinders m/s; swing rad/s, the
+  // firmware's reference cap.
   ActionFilter f;
   EXPECT_DOUBLE_EQ(f.config().smoothing, 0.6);
   const float pos[4] = {1, 1, 1, 1}, neg[4] = {-1, -1, -1, -1};
   core::Command c = f.Apply(pos);
-  const double expect_pos[4] = {0.0185, 0.0357, 0.0419, 0.35};
+  const double expect_pos[4] = {0.0185, 0.0357, 0.0419, 0.34};
   for (int a = 0; a < 4; ++a) EXPECT_DOUBLE_EQ(c.value[a], 0.6 * expect_pos[a]) << a;
   f.Reset();
   c = f.Apply(neg);
-  const double expect_neg[4] = {0.0351, 0.0444, 0.0342, 0.35};
+  const double expect_neg[4] = {0.0351, 0.0444, 0.0342, 0.34};
   for (int a = 0; a < 4; ++a) EXPECT_DOUBLE_EQ(c.value[a], -0.6 * expect_neg[a]) << a;
 }
 

@@ -22,7 +22,7 @@ class TrackerObsTest : public ::testing::Test {
     s.cyl_pos_m = {0.100, 0.135, 0.175};        // n: 0.5, 0, below -1 (clamped)
     s.cyl_vel_mps = {0.00925, -0.0222, 1.0};    // lengthening boom, shortening stick
     s.swing_rad = 0.3;
-    s.swing_rate_radps = -0.175;
+    s.swing_rate_radps = -0.17;
     s.tip_pos_m = {0.9, 0.0, -0.3};
     s.tip_vel_mps = {0.03, -0.06, 0.09};
     s.bucket_pitch_rad = 2.0;
@@ -56,7 +56,7 @@ TEST_F(TrackerObsTest, CylinderVelocitiesOverTheirDirectionsLimitWithTheSignOfN)
 TEST_F(TrackerObsTest, SwingSinCosAndRate) {
   EXPECT_NEAR(o[6], std::sin(0.3), 1e-6);
   EXPECT_NEAR(o[7], std::cos(0.3), 1e-6);
-  EXPECT_NEAR(o[8], -0.5, 1e-6);  // -0.175 / 0.35
+  EXPECT_NEAR(o[8], -0.5, 1e-6);  // -0.17 / 0.34
 }
 
 TEST_F(TrackerObsTest, TipPositionAndVelocity) {

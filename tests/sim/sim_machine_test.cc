@@ -62,7 +62,7 @@ TEST_F(SimMachineTest, FullManualActionMovesEachAxisAtItsSpeedLimitBothWays) {
       const double rate = HoldManual(Axis(a), sign, 2.4);
       const auto& dir =
           sign > 0 ? params_.hydraulics.axis[a].positive : params_.hydraulics.axis[a].negative;
-      const double expected = sign * hydraulics::kCommandToRate[a] * dir.speed_limit;
+      const double expected = sign * hydraulics::kCommandToRate[a] * dir.valve_speed();
       EXPECT_NEAR(rate, expected, 0.03 * std::abs(expected))
           << core::kAxisNames[a] << " sign " << sign;
     }
@@ -163,8 +163,9 @@ TEST_F(SimMachineTest, ReportedTipFollowsMujocoWithinServoError) {
   }
   core::MachineState s;
   m_.Read(&s);
-  // URDF FK of the quantized encoders vs the MuJoCo tip: encoder quantization and servo lag.
-  EXPECT_LT((s.tip_pos_m - m_.truth().tip).norm(), 0.005);
+  // URDF FK of the quantized encoders vs the MuJoCo tip: encoder quantization and servo lag
+  // (the swing turns at about 0.38 rad/s here: some 13 ms of servo lag is 5-6 mm at the tip).
+  EXPECT_LT((s.tip_pos_m - m_.truth().tip).norm(), 0.007);
   EXPECT_EQ(MujocoWarningCount(), 0);
 }
 

@@ -28,13 +28,21 @@ inline constexpr core::AxisArray kCommandToRate = {1.0, 1.0, -1.0, 1.0};
 struct DirectionParams {
   // Valve opening |u| at or below which nothing moves (normalized valve units, [0, 1)).
   double dead_zone = 0.15;
-  // Unloaded speed at |u| = 1 [m/s] (swing: [rad/s]), a magnitude.
+  // The axis' speed limit in this direction [m/s] (swing: [rad/s]), a magnitude: the largest
+  // velocity it is commanded at (a normalized command of 1; the tracker's action scale) and,
+  // unless full_valve_speed says otherwise, its unloaded speed at |u| = 1.
   double speed_limit = 0.03;
   // First-order time constant of the response [s] (0 = instantaneous).
   double lag_s = 0.1;
   // Load opposing this motion at which the axis stalls: force along the cylinder [N] (swing:
   // torque about the swing axis [N m]). load_fraction = opposing load / stall_load.
   double stall_load = 5000.0;
+  // Unloaded speed at |u| = 1 where it differs from speed_limit [m/s] (swing [rad/s]); 0: it is
+  // speed_limit. The swing's: the firmware caps its velocity reference (0.34 rad/s) well below
+  // what its motor does at full drive, which the loop's feedforward is calibrated to.
+  // (Last, so that the aggregate initializers above keep their order.)
+  double full_valve_speed = 0.0;
+  double valve_speed() const { return full_valve_speed > 0.0 ? full_valve_speed : speed_limit; }
 
   template <class A>
   void Serialize(A* a) {
@@ -42,6 +50,7 @@ struct DirectionParams {
     a->Visit("speed_limit", &speed_limit, 1e-5, 10.0);
     a->Visit("lag_s", &lag_s, 0.0, 5.0);
     a->Visit("stall_load", &stall_load, 1e-3, 1e7);
+    a->Visit("full_valve_speed", &full_valve_speed, 0.0, 10.0);
   }
 };
 
@@ -88,8 +97,8 @@ struct HydraulicParams {
           {0.14, 0.0357, 0.08, 6000.0}, {0.18, 0.0444, 0.09, 4400.0}, 0.060, 0.220, 0.014, 1.0},
       AxisHydraulicParams{
           {0.15, 0.0419, 0.07, 3000.0}, {0.12, 0.0342, 0.06, 4000.0}, 0.060, 0.160, 0.010, 1.0},
-      AxisHydraulicParams{{0.12, 0.35, 0.25, 60.0},
-                          {0.14, 0.35, 0.25, 60.0},
+      AxisHydraulicParams{{0.12, 0.34, 0.25, 60.0, 0.873},
+                          {0.14, 0.34, 0.25, 60.0, 0.873},
                           -core::DegToRad(110.0),
                           core::DegToRad(110.0),
                           0.0,

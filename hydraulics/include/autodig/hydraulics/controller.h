@@ -54,6 +54,9 @@ struct ControllerParams {
   // The electric swing is driven at most at this share of its range [%]: u = +-1 maps to it
   // (and gives the swing's rate limit). Used for telemetry (swing_percent).
   double swing_max_percent = 20.0;
+  // The firmware clamps the swing's velocity reference to this magnitude before its loop
+  // (SWING_REFERENCE_MAX_RAD_S) [rad/s].
+  double swing_reference_max_radps = 0.34;
 
   template <class A>
   void Serialize(A* a) {
@@ -65,6 +68,7 @@ struct ControllerParams {
     a->Visit("command_timeout_s", &command_timeout_s, 0.01, 10.0);
     a->Visit("reject_stale_seq", &reject_stale_seq);
     a->Visit("swing_max_percent", &swing_max_percent, 0.0, 100.0);
+    a->Visit("swing_reference_max_radps", &swing_reference_max_radps, 0.0, 10.0);
   }
 };
 

@@ -71,8 +71,8 @@ struct TrackerObsConfig {
   core::CylArray norm_hi{0.190, 0.210, 0.170};
   // Speed limits per axis in the RATE frame (encoder m/s, yaw rad/s) for positive and
   // negative rates: velocities are divided by the limit of their direction.
-  core::AxisArray rate_limit_pos{0.0185, 0.0357, 0.0342, 0.35};
-  core::AxisArray rate_limit_neg{0.0351, 0.0444, 0.0419, 0.35};
+  core::AxisArray rate_limit_pos{0.0185, 0.0357, 0.0342, 0.34};
+  core::AxisArray rate_limit_neg{0.0351, 0.0444, 0.0419, 0.34};
   double position_norm_m = 1.5;     // tip position and waypoint errors
   double velocity_scale_mps = 0.3;  // tip velocity
   double pitch_norm_rad = 3.141592653589793;
@@ -117,8 +117,8 @@ struct ActionFilterConfig {
   double smoothing = 0.6;
   // Command-direction speed limits: cylinder m/s (positive: boom/stick lengthen, bucket
   // shortens), swing rad/s.
-  core::AxisArray speed_limit_pos{0.0185, 0.0357, 0.0419, 0.35};
-  core::AxisArray speed_limit_neg{0.0351, 0.0444, 0.0342, 0.35};
+  core::AxisArray speed_limit_pos{0.0185, 0.0357, 0.0419, 0.34};
+  core::AxisArray speed_limit_neg{0.0351, 0.0444, 0.0342, 0.34};
 };
 
 class ActionFilter {
