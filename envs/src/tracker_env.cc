@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -29,7 +30,8 @@ hydraulics::MachineParams Randomize(const hydraulics::MachineParams& nominal,
     for (hydraulics::DirectionParams* d : {&ax.positive, &ax.negative}) {
       d->dead_zone =
           std::clamp(d->dead_zone * Uniform(rng, 1 - r.dead_zone, 1 + r.dead_zone), 0.0, 0.85);
-      d->speed_limit *= Uniform(rng, 1 - r.speed_limit, 1 + r.speed_limit);
+      // The plant's speed, not the command's scale (the controller's limit is the same unit's).
+      d->full_valve_speed = d->valve_speed() * Uniform(rng, 1 - r.speed_limit, 1 + r.speed_limit);
       d->lag_s *= Uniform(rng, 1 - r.lag, 1 + r.lag);
     }
   }
@@ -65,6 +67,17 @@ TrackerEnv::TrackerEnv(std::shared_ptr<const sim::SimWorld> world,
 }
 
 EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
+  // A draw (mode, kind, pitch, tolerances) is a rejection sampler over joint configurations;
+  // rarely (a precise transport: about 1 draw in 60000) none of its 10000 tries fits, and the
+  // next draw is taken. Draws that fit consume the generator exactly as before.
+  std::string why;
+  for (int draw = 0; draw < 50; ++draw)
+    if (std::optional<EpisodeSpec> s = TrySampleEpisode(rng, &why)) return *s;
+  throw std::runtime_error(why + " (50 draws in a row)");
+}
+
+std::optional<EpisodeSpec> TrackerEnv::TrySampleEpisode(std::mt19937_64& rng,
+                                                        std::string* why) const {
   const TaskSamplerConfig& t = cfg_.tasks;
   const hydraulics::Linkage& lk = machine_->linkage();
   const core::Kinematics& kin = core::Kinematics::Default();
@@ -168,7 +181,10 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
             ? place(false, core::kPi, core::kPi - carry_min, &q0) && place(true, 0.0, any, &q1)
             : place(true, 0.0, any, &q0) &&
                   place(false, target_pitch, core::DegToRad(t.goal_pitch_spread_deg), &q1);
-    if (!ok) throw std::runtime_error("tracker env: could not sample a site task (check tasks:)");
+    if (!ok) {
+      *why = "tracker env: could not sample a site task (check tasks:)";
+      return std::nullopt;
+    }
     return finish(q0, kin.Tip(q0), kin.Tip(q1));
   }
   for (int attempt = 0; attempt < 10000; ++attempt) {
@@ -191,7 +207,14 @@ EpisodeSpec TrackerEnv::SampleEpisode(std::mt19937_64& rng) const {
     if (dist < dmin || dist > dmax) continue;
     return finish(q0, start, goal);
   }
-  throw std::runtime_error("tracker env: could not sample a task (check tasks: limits)");
+  char what[256];
+  std::snprintf(what, sizeof what,
+                "tracker env: could not sample a task in 10000 tries: %s%s, target pitch %.1f deg, "
+                "distance %.2f-%.2f m, yaw change up to %.0f deg (check tasks: limits)",
+                transport ? "transport" : "approach", precise ? " (precise)" : "",
+                core::RadToDeg(target_pitch), dmin, dmax, core::RadToDeg(yaw_span));
+  *why = what;
+  return std::nullopt;
 }
 
 void TrackerEnv::Reset(std::mt19937_64& rng) { Reset(SampleEpisode(rng), rng); }

@@ -124,6 +124,25 @@ TEST(TrackerEnvTest, ObservationIs38FiniteNumbersAndTaskIsSane) {
   }
 }
 
+// Generator 5815's tenth draw is a precise transport whose 10000 rejection tries all miss (it
+// stopped a 2M-step training run with "could not sample a task"); the sampler takes the next
+// draw, and the draws before it are unchanged.
+TEST(TrackerEnvTest, ARejectedDrawIsRedrawnNotAnError) {
+  TrackerEnvConfig cfg;
+  TrackerEnv env(sim::SimWorld::Default(), Machine(), cfg);
+  std::mt19937_64 rng(5815), again(5815);
+  std::vector<EpisodeSpec> first;
+  for (int k = 0; k < 9; ++k) first.push_back(env.SampleEpisode(rng));
+  EpisodeSpec tenth;
+  ASSERT_NO_THROW(tenth = env.SampleEpisode(rng));
+  EXPECT_GE(tenth.task.points.size(), 3u);
+  for (int k = 0; k < 9; ++k) {
+    const EpisodeSpec s = env.SampleEpisode(again);
+    EXPECT_EQ(s.q0, first[std::size_t(k)].q0) << k;
+    EXPECT_EQ(s.task.points.back(), first[std::size_t(k)].task.points.back()) << k;
+  }
+}
+
 // The sampled tasks are feasible on this machine: a damped-least-squares tracker following the
 // waypoints completes nearly all of them within the episode time. Also prints the return that
 // tracker would collect under Eq. (2), beside that of standing still.

@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -249,6 +250,8 @@ class TrackerEnv {
 
  private:
   void MakeObservation();
+  // One draw of SampleEpisode; nullopt (and why) when its rejection sampler finds no fit.
+  std::optional<EpisodeSpec> TrySampleEpisode(std::mt19937_64& rng, std::string* why) const;
 
   TrackerEnvConfig cfg_;
   hydraulics::MachineParams nominal_;
