@@ -35,7 +35,8 @@ std::vector<training::TrainProgress> TrainOne(TrackerTrainConfig cfg, const std:
   training::PpoTrainer trainer(cfg.ppo, &env, opt);
   if (resume) {
     trainer.LoadCheckpoint(out + "/checkpoint.bin");
-    std::fprintf(stderr, "resuming %s at %lld steps\n", out.c_str(), trainer.steps());
+    std::fprintf(stderr, "resuming %s at %lld steps (seed %llu, from its checkpoint)\n",
+                 out.c_str(), trainer.steps(), (unsigned long long)trainer.seed());
   }
   std::fprintf(stderr, "training: %lld steps, %d envs x %d steps per rollout, %d threads -> %s\n",
                (long long)cfg.ppo.total_steps, cfg.ppo.num_envs, trainer.rollout_steps_per_env(),
@@ -46,7 +47,7 @@ std::vector<training::TrainProgress> TrainOne(TrackerTrainConfig cfg, const std:
   const double wall = NowSeconds() - t0;
   const auto& hist = trainer.history();
   std::printf("trained %lld steps in %.1f s (%.0f steps/s), seed %llu\n", trainer.steps(), wall,
-              hist.empty() ? 0.0 : hist.back().steps_per_s, (unsigned long long)seed);
+              hist.empty() ? 0.0 : hist.back().steps_per_s, (unsigned long long)trainer.seed());
   if (!hist.empty())
     std::printf("last rollout: return %.2f, success %.1f%%\n", hist.back().mean_return,
                 100.0 * hist.back().success_rate);
@@ -73,8 +74,13 @@ int TrainTracker(const std::vector<std::string>& argv) {
       .Opt("mission-scoops", "2", "seed study: scoops of the short mission per seed (0: none)")
       .Opt("study-episodes", "200", "seed study: held-out episodes per tolerance and seed")
       .Opt("out", "runs/tracker", "output folder")
-      .Opt("resume", "", "resume the run in this folder from its checkpoint.bin")
-      .Opt("checkpoint-every", "10", "updates between resume checkpoints");
+      .Opt("resume", "",
+           "resume the run in this folder from its checkpoint.bin (its saved config and seed); "
+           "--out of an unfinished run resumes as well")
+      .Opt("checkpoint-every", "10",
+           "updates between resume checkpoints; every env restarts there too, so a run "
+           "killed and run again (same command: it resumes) ends bit-identical to one never "
+           "interrupted");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
 
@@ -105,7 +111,22 @@ int TrainTracker(const std::vector<std::string>& argv) {
       return TrainOne(cfg, dir, res, seed, every);
     });
   }
-  TrainOne(cfg, out, resume, std::uint64_t(args.GetInt("seed")), every);
+  // The same command run again after an interruption (kill, power loss) resumes: a folder with
+  // a checkpoint but no final policy holds an unfinished run. Only the same recipe continues.
+  bool resume_run = resume;
+  if (!resume && fs::exists(out + "/checkpoint.bin") && !fs::exists(out + "/policy.bin")) {
+    const std::string saved = out + "/tracker_config.yaml";
+    if (!fs::exists(saved) ||
+        core::ConfigToYaml(LoadTrackerTrainConfig(saved)) != core::ConfigToYaml(cfg))
+      throw std::runtime_error(out +
+                               " holds an unfinished run with another config (its "
+                               "tracker_config.yaml); continue it with --resume " +
+                               out + ", or train into another --out");
+    std::fprintf(stderr, "%s holds an unfinished run (checkpoint.bin, no policy.bin): resuming\n",
+                 out.c_str());
+    resume_run = true;
+  }
+  TrainOne(cfg, out, resume_run, std::uint64_t(args.GetInt("seed")), every);
   std::printf(
       "policy:     %s/policy.bin\ncheckpoint: %s/checkpoint.bin\ncurve:      "
       "%s/learning_curve.png\n"

@@ -136,6 +136,58 @@ TEST(CliTrainEvalTest, TrainResumeEvaluate) {
   EXPECT_NE(r.err.find("empty/tracker_config.yaml"), std::string::npos) << r.all();
 }
 
+// kill -9 at two moments of a run, then the same command again (it resumes from the last
+// checkpoint): the policy ends bit-identical to one trained without interruption, and the
+// progress log continues, losing at most the updates since the last checkpoint.
+TEST(CliTrainEvalTest, KilledTrainingResumesToTheSamePolicyBits) {
+  TempDir dir;
+  WriteText(dir / "tiny.yaml", TinyConfig());
+  const std::string args =
+      "train tracker --config tiny.yaml --steps 30720 --envs 8 "
+      "--checkpoint-every 2 --seed 4 --out ";
+  double t0 = NowSecondsForTest();
+  RunResult r = RunCli(args + "full", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  const double full_s = NowSecondsForTest() - t0;
+  std::printf("uninterrupted: %.1f s\n", full_s);
+  // The same command killed at 40 % and again at 75 % of that time, then left to finish.
+  int kills = 0;
+  for (double at : {0.40, 0.75}) {
+    char timeout[64];
+    std::snprintf(timeout, sizeof timeout, "%.2f", at * full_s);
+    const std::string cmd = "cd '" + dir.path().string() + "' && timeout -s KILL " + timeout +
+                            " '" AUTODIG_CLI "' " + args + "killed < /dev/null > /dev/null 2>&1";
+    const int status = std::system(cmd.c_str());
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 137) ++kills;
+    // Never a half-written file: whatever is there loads (the atomic writes).
+    if (fs::exists(dir.path() / "killed/checkpoint.bin"))
+      EXPECT_EQ(RunCli("eval tracker --policy killed/checkpoint.bin --tasks "
+                       "'" +
+                           core::AssetPath("tasks/p01_p10.yaml") + "' --timeout 0.1",
+                       dir)
+                    .rc,
+                0);
+  }
+  EXPECT_GE(kills, 1) << "no run was killed (all finished early?)";
+  r = RunCli(args + "killed", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.all();
+  EXPECT_EQ(Slurp(dir / "killed/policy.bin"), Slurp(dir / "full/policy.bin"))
+      << "the resumed run's policy differs from the uninterrupted one";
+  const std::vector<double> a = Column(ParseCsv(Slurp(dir / "full/progress.csv")), "steps");
+  const std::vector<double> b = Column(ParseCsv(Slurp(dir / "killed/progress.csv")), "steps");
+  EXPECT_EQ(a, b);
+  // A finished run is not resumed: the same command trains afresh (and the same bits again).
+  r = RunCli(args + "killed", dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_EQ(r.err.find("resuming"), std::string::npos) << r.all();
+  // An unfinished run with another recipe is refused, not mixed.
+  fs::remove(dir.path() / "killed/policy.bin");
+  r = RunCli("train tracker --config tiny.yaml --steps 40960 --envs 8 --out killed", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("another config"), std::string::npos) << r.all();
+}
+
 // The seed study: two tiny seeds, each evaluated (no mission, few held-out episodes), the
 // summary files written; a second run keeps the trained seeds; a bad seed list is refused.
 TEST(CliTrainEvalTest, SeedStudyTrainsEvaluatesAndSummarizes) {

@@ -312,6 +312,46 @@ TEST(PpoTrainerTest, CheckpointRoundTripRestoresEverything) {
   EXPECT_NO_THROW(policy::LoadPolicy(dir / "a.bin", {"tracker_obs.v2", 4, 2}));
 }
 
+TEST(PpoTrainerTest, ResumedRunEndsBitIdenticalToAnUninterruptedOne) {
+  TempDir dir;
+  PpoConfig cfg = ToyConfig();
+  TrainOptions opt;
+  opt.seed = 11;
+  opt.checkpoint_every = 2;
+  // Uninterrupted: six updates.
+  PointMassEnv env(cfg.num_envs);
+  PpoTrainer full(cfg, &env, opt);
+  for (int i = 0; i < 6; ++i) full.Update();
+  // Interrupted after the checkpoint of update 4 (what a kill leaves), resumed by a process
+  // that does not know the seed: the checkpoint carries it.
+  {
+    PointMassEnv env1(cfg.num_envs);
+    PpoTrainer first(cfg, &env1, opt);
+    for (int i = 0; i < 4; ++i) first.Update();
+    first.SaveCheckpoint(dir / "c.bin");
+    first.Update();  // progress after the checkpoint is lost
+  }
+  PointMassEnv env2(cfg.num_envs);
+  TrainOptions other = opt;
+  other.seed = 0;
+  PpoTrainer resumed(cfg, &env2, other);
+  resumed.LoadCheckpoint(dir / "c.bin");
+  EXPECT_EQ(resumed.seed(), 11u);
+  resumed.Update();
+  resumed.Update();
+  EXPECT_EQ(resumed.steps(), full.steps());
+  EXPECT_EQ(resumed.ExportPolicyCheckpoint().params, full.ExportPolicyCheckpoint().params);
+  EXPECT_EQ(resumed.ExportPolicyCheckpoint().log_std, full.ExportPolicyCheckpoint().log_std);
+  // Without the restart at the checkpoint the envs' episodes would run on in one and restart
+  // in the other; the same run with restarts off must differ (the test can fail).
+  TrainOptions no_restart = opt;
+  no_restart.checkpoint_every = 0;
+  PointMassEnv env3(cfg.num_envs);
+  PpoTrainer plain(cfg, &env3, no_restart);
+  for (int i = 0; i < 6; ++i) plain.Update();
+  EXPECT_NE(plain.ExportPolicyCheckpoint().params, full.ExportPolicyCheckpoint().params);
+}
+
 TEST(PpoTrainerTest, ResumeRejectsMismatchedCheckpoints) {
   TempDir dir;
   PpoConfig cfg = ToyConfig();

@@ -232,6 +232,7 @@ struct PpoTrainer::Impl {
       env->Reset(opt.seed + std::uint64_t(updates) * 1000003ull);
       std::fill(ep_return.begin(), ep_return.end(), 0.0);
       std::fill(ep_len.begin(), ep_len.end(), 0);
+      std::fill(disc_return.begin(), disc_return.end(), 0.0);
       env_started = true;
     }
     const float* log_std = theta.data() + off_logstd;
@@ -445,6 +446,7 @@ void PpoTrainer::Act(const float* obs, int n, float* actions) {
       actions[std::size_t(e) * m.A + j] = std::clamp(ws.act.back()(j, e), -1.0f, 1.0f);
 }
 
+std::uint64_t PpoTrainer::seed() const { return impl_->opt.seed; }
 long long PpoTrainer::steps() const { return impl_->steps; }
 int PpoTrainer::rollout_steps_per_env() const { return impl_->n_steps; }
 const std::vector<TrainProgress>& PpoTrainer::history() const { return impl_->history; }
@@ -458,6 +460,11 @@ TrainProgress PpoTrainer::Update() {
   Impl::LearnStats ls = m.Learn();
   const auto t2 = Clock::now();
   m.updates += 1;
+  // Every checkpoint interval is an episode boundary for all envs: they restart from a seed
+  // derived from the update count, as a resumed run does after loading that checkpoint. So a
+  // run killed and resumed ends bit-identical to one never interrupted (no env, MuJoCo or
+  // filter state needs saving), whether or not checkpoints are written.
+  if (m.opt.checkpoint_every > 0 && m.updates % m.opt.checkpoint_every == 0) m.env_started = false;
 
   TrainProgress p;
   p.steps = m.steps;
@@ -551,6 +558,11 @@ void PpoTrainer::SaveCheckpoint(const std::string& path) const {
     s << m.rng;
     c.sections["ppo.rng"] = s.str();
   }
+  {
+    policy::ByteWriter w;
+    w.U64(m.opt.seed);  // the envs' restart seeds derive from it
+    c.sections["ppo.seed"] = w.bytes();
+  }
   c.sections["ppo.obs_rms"] = EncodeRms(m.rms);
   c.sections["ppo.ret_rms"] = EncodeRms(m.ret_rms);
   {
@@ -604,6 +616,11 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
     s >> rng;
     if (!s) fail("unreadable RNG state");
   }
+  std::uint64_t seed = m.opt.seed;  // checkpoints before the seed was saved: the caller's
+  if (c.sections.count("ppo.seed")) {
+    policy::ByteReader sr(c.sections.at("ppo.seed"), path + ", section ppo.seed");
+    seed = sr.U64();
+  }
   RunningMeanStd obs_rms = DecodeRms(section("ppo.obs_rms"), path + ", section ppo.obs_rms");
   if (obs_rms.mean.size() != std::size_t(m.D) || obs_rms.var.size() != std::size_t(m.D))
     fail("normalizer sizes");
@@ -634,6 +651,7 @@ void PpoTrainer::LoadCheckpoint(const std::string& path) {
   m.updates = updates;
   m.elapsed_before = elapsed;
   m.rng = rng;
+  m.opt.seed = seed;
   m.rms = std::move(obs_rms);
   m.ret_rms = std::move(ret_rms);
   m.history = std::move(hist);

@@ -46,6 +46,8 @@ struct TrainOptions {
   // and policy.bin (final export). Empty: write nothing.
   std::string out_dir;
   // Resume checkpoint every N updates (0: only at the end); learning curve every N updates.
+  // The envs also restart every checkpoint_every updates (written or not), so that a resumed
+  // run is bit-identical to an uninterrupted one: the interval is part of a run's recipe.
   int checkpoint_every = 20;
   int plot_every = 5;
   // Observation contract stamped into exported policies.
@@ -82,6 +84,8 @@ class PpoTrainer {
   void Act(const float* obs, int n, float* actions);
 
   long long steps() const;
+  // The run's seed (a resumed run's: the one its checkpoint was trained with).
+  std::uint64_t seed() const;
   int rollout_steps_per_env() const;
   const std::vector<TrainProgress>& history() const;
   const PpoConfig& config() const;
