@@ -55,15 +55,43 @@ int EvalTracker(const std::vector<std::string>& argv) {
            "tracking time limit of a --tasks task [s] (the machine's catalogs: 60 s; the "
            "episode-progress feature keeps the trained episode length); random tasks use the "
            "trained episode")
-      .Opt("json", "", "write results as JSON");
+      .Opt("json", "", "write results as JSON")
+      .Opt("trace", "",
+           "with --tasks: write every control period of every task as CSV (tip, distances, "
+           "pitch, normalized cylinder and swing velocities, the filtered actions)");
   if (!args.Parse(argv)) return 0;
   sim::InstallMujocoHandlers();
   policy::Mlp mlp = LoadTrackerPolicy(args.Get("policy"));
   TrackerTrainConfig cfg = LoadTrackerTrainConfig(args.Get("config"));
+  if (args.Has("trace") && args.Get("tasks").empty())
+    throw std::invalid_argument("--trace: needs --tasks (a task file)");
   std::vector<EpisodeResult> results;
   if (!args.Get("tasks").empty()) {
     const planning::TaskFile tf = planning::LoadTaskFile(args.Get("tasks"));
-    results = eval::RunTaskFile(cfg.env, mlp, tf, args.GetDouble("timeout"));
+    std::string trace =
+        "task,t_s,x_m,y_m,z_m,target_index,target_distance_m,final_distance_m,pitch_deg,"
+        "v_boom,v_stick,v_bucket,v_swing,a_boom,a_stick,a_bucket,a_swing\n";
+    std::function<void(int, const envs::TrackerEnv&)> on_step;
+    if (args.Has("trace"))
+      on_step = [&](int index, const envs::TrackerEnv& e) {
+        const core::MachineState& s = e.state();
+        const float* o = e.observation();
+        char row[512];
+        std::snprintf(
+            row, sizeof row,
+            "%s,%.3f,%.4f,%.4f,%.4f,%d,%.4f,%.4f,%.2f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
+            "%.3f,%.3f\n",
+            tf.tasks[std::size_t(index)].name.c_str(), e.steps() * cfg.env.sim.control_period_s,
+            s.tip_pos_m.x(), s.tip_pos_m.y(), s.tip_pos_m.z(), e.progress().target_index(),
+            e.progress().target_distance(), (e.task().points.back() - s.tip_pos_m).norm(),
+            core::RadToDeg(s.bucket_pitch_rad), o[3], o[4], o[5], o[8], o[30], o[31], o[32], o[33]);
+        trace += row;
+      };
+    results = eval::RunTaskFile(cfg.env, mlp, tf, args.GetDouble("timeout"), on_step);
+    if (args.Has("trace")) {
+      core::WriteFileAtomic(args.Get("trace"), trace);
+      std::printf("wrote %s\n", args.Get("trace").c_str());
+    }
     for (const auto& r : results)
       std::printf("  %-6s %-9s %s  %5.2f s  %5.1f cm\n", r.name.c_str(),
                   r.transport ? "transport" : "approach", r.success ? "done  " : "FAILED", r.time_s,

@@ -94,15 +94,19 @@ std::vector<EpisodeResult> RunHeldOut(const envs::TrackerEnvConfig& cfg, policy:
   return out;
 }
 
-std::vector<EpisodeResult> RunTaskFile(envs::TrackerEnvConfig cfg, policy::Mlp& mlp,
-                                       const planning::TaskFile& tf, double timeout_s) {
+std::vector<EpisodeResult> RunTaskFile(
+    envs::TrackerEnvConfig cfg, policy::Mlp& mlp, const planning::TaskFile& tf, double timeout_s,
+    const std::function<void(int index, const envs::TrackerEnv&)>& on_step) {
   cfg.timeout_s = timeout_s;  // the progress feature keeps the trained episode length
   const hydraulics::MachineParams machine = envs::LoadEnvMachine(cfg);
   envs::TrackerEnv env(sim::SimWorld::Default(), machine, cfg);
   std::mt19937_64 rng(1);
   std::vector<EpisodeResult> out;
   for (const auto& t : tf.tasks) {
-    EpisodeResult r = RunPolicyEpisode(env, mlp, SpecFromTask(t, machine), rng);
+    const int index = int(out.size());
+    std::function<void(const envs::TrackerEnv&)> hook;
+    if (on_step) hook = [&](const envs::TrackerEnv& e) { on_step(index, e); };
+    EpisodeResult r = RunPolicyEpisode(env, mlp, SpecFromTask(t, machine), rng, hook);
     r.name = t.name;
     out.push_back(r);
   }

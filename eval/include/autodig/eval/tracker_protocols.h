@@ -48,9 +48,11 @@ std::vector<EpisodeResult> RunHeldOut(const envs::TrackerEnvConfig& cfg, policy:
                                       double endpoint_tol_m,
                                       const std::function<void(int done)>& on_episode = {});
 
-// Every task of the file, `timeout_s` of tracking each.
-std::vector<EpisodeResult> RunTaskFile(envs::TrackerEnvConfig cfg, policy::Mlp& mlp,
-                                       const planning::TaskFile& tasks, double timeout_s);
+// Every task of the file, `timeout_s` of tracking each; `on_step` (optional) sees task `index`'s
+// env after its reset and after every step.
+std::vector<EpisodeResult> RunTaskFile(
+    envs::TrackerEnvConfig cfg, policy::Mlp& mlp, const planning::TaskFile& tasks, double timeout_s,
+    const std::function<void(int index, const envs::TrackerEnv&)>& on_step = {});
 
 struct SuccessSummary {
   int episodes = 0, successes = 0;
