@@ -224,6 +224,8 @@ int EvalMotion(const std::vector<std::string>& argv) {
           .Num("terminal_error_cm", Mean(s->errors_cm))
           .Num("pitch_change_deg", Mean(s->pitch_deg))
           .Vec("times_s", s->times)
+          .Vec("terminal_errors_cm", s->errors_cm)
+          .Vec("pitch_changes_deg", s->pitch_deg)
           .End();
     }
     j.End();

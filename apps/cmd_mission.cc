@@ -51,6 +51,8 @@ void WriteMissionJson(const std::string& path, const mission::MissionReport& rep
         .Num("duration_s", r.duration_s)
         .Num("approach_final_m", r.approach_final_m)
         .Num("transport_final_m", r.transport_final_m)
+        .Bool("approach_timed_out", r.approach_timed_out)
+        .Bool("transport_timed_out", r.transport_timed_out)
         .Num("fill_after_dig_kg", r.fill_after_dig_kg)
         .Num("fill_before_dump_kg", r.fill_before_dump_kg)
         .Num("scale_before_dump_kg", r.scale_before_dump_kg)

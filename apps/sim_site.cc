@@ -210,7 +210,11 @@ void PrintMissionReport(const mission::MissionReport& rep, int scoops) {
         "%5.2f %6.2f kg%s\n",
         r.index, r.target.x(), r.target.y(), r.target.z(), r.selection_s, r.approach_s, r.dig_s,
         r.transport_s, r.dump_s, r.duration_s, r.payload_kg, r.fill_after_dig_kg,
-        r.TransportLossKg(), r.ok ? "" : "  FAILED");
+        r.TransportLossKg(),
+        !r.ok                   ? "  FAILED"
+        : r.approach_timed_out  ? "  (approach timed out, within the plan's tolerance)"
+        : r.transport_timed_out ? "  (transport timed out, within the plan's tolerance)"
+                                : "");
     if (r.ok && std::isfinite(r.TransportLossKg())) lost.push_back(r.TransportLossKg());
     if (!r.ok) std::printf("       %s\n", r.error.c_str());
   }

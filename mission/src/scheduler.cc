@@ -187,6 +187,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.approach_s = m.duration_s;
       r.approach_final_m = m.final_distance_m;
+      r.approach_timed_out = m.timed_out;
       // A tighter tolerance is what the tracker aims for; the plan's own is what it must meet.
       if (!m.ok && !Within(m, plan.waypoints.endpoint_tolerance_m)) {
         r.error = "approach (RL Tracker): " + m.error;
@@ -239,6 +240,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
       const TrackerMotionResult m = RunTracker(motion_, runner_, task);
       r.transport_s = m.duration_s;
       r.transport_final_m = m.final_distance_m;
+      r.transport_timed_out = m.timed_out;
       if (!m.ok && !Within(m, tp.waypoints.endpoint_tolerance_m)) {
         r.error = "transport (RL Tracker): " + m.error;
         finish(false);

@@ -534,6 +534,26 @@ TEST(CliMissionTest, ScriptedRunCompletesItsScoopsAndWeighsThem) {
   EXPECT_GT(fs::file_size(dir / "m.png"), 1000u);
 }
 
+// `mission soak`, three scoops with the scripted motions: every check (stages, MuJoCo warnings,
+// soil mass, handoffs, memory) reported and passed.
+TEST(CliMissionTest, SoakRunsItsScoopsAndReportsItsChecks) {
+  TempDir dir;
+  const RunResult r = RunCli("mission soak --scoops 3 --json " + (dir / "soak.json"), dir);
+  ASSERT_EQ(r.rc, 0) << r.all();
+  EXPECT_NE(r.out.find("soak: ok"), std::string::npos) << r.all();
+  const JsonValue j = ParseJson(Slurp(dir / "soak.json"));
+  EXPECT_TRUE(j["ok"].b);
+  EXPECT_EQ(j["scoops"].num, 3.0);
+  EXPECT_EQ(j["mujoco_warnings"].num, 0.0);
+  EXPECT_EQ(j["mass_error_quanta"].num, 0.0);
+  EXPECT_EQ(j["handoffs"].num, 15.0);  // five per scoop, all confirmed
+  EXPECT_EQ(j["handoffs_unconfirmed"].num, 0.0);
+  EXPECT_GT(j["rss_end_mib"].num, 10.0);
+  ASSERT_EQ(j["scoop"].arr.size(), 3u);
+  for (const JsonValue& s : j["scoop"].arr) EXPECT_GT(s["payload_kg"].num, 3.0);
+  EXPECT_NE(RunCli("mission soak --scoops 0", dir).rc, 0);
+}
+
 TEST(CliMissionTest, BadOptionsAreClearErrors) {
   TempDir dir;
   RunResult r = RunCli("mission run --dig shovel", dir);

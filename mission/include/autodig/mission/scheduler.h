@@ -86,6 +86,9 @@ struct ScoopReport {
   double approach_s = 0, dig_s = 0, transport_s = 0, dump_s = 0;
   double approach_final_m = std::numeric_limits<double>::quiet_NaN();
   double transport_final_m = std::numeric_limits<double>::quiet_NaN();
+  // The tracker stage ran to its time limit (and went on only because it ended within the
+  // plan's tolerance); the "no stage timeout" is both false.
+  bool approach_timed_out = false, transport_timed_out = false;
   double duration_s = 0;  // the whole scoop, selection included
   double payload_kg = 0;  // scale reading after the dump
   // Soil in the bucket after the dig and before the dump [kg] (NaN without io.bucket_fill).
