@@ -1,8 +1,9 @@
 // autodig mission soak: many consecutive simulated scoops on one site, the pile reset only when
-// the selector finds nothing left to dig. Checks what a long run must keep: no failed stage, no
-// MuJoCo warning, the soil's mass conserved to the quantum between resets, every handoff
-// confirmed, finite machine state, and memory that stays flat (resident set size sampled as it
-// goes). Prints a line every ten scoops and a summary; --json writes every scoop.
+// it is used up (the selector finds no target, or three scoops in a row bring almost nothing).
+// Checks what a long run must keep: no failed stage, no MuJoCo warning, the soil's mass conserved
+// to the quantum between resets, every handoff confirmed, finite machine state, and memory that
+// stays flat (resident set size sampled as it goes). Prints a line every ten scoops and a summary;
+// --json writes every scoop.
 #include <unistd.h>
 
 #include <algorithm>
@@ -47,14 +48,18 @@ bool Finite(const core::MachineState& s) {
 int MissionSoak(const std::vector<std::string>& argv) {
   Args args("mission soak",
             "A long simulated run: --scoops consecutive scoops (select, approach, dig, transport,\n"
-            "dump, weigh) on one pile, reset only when no target is left (the selector finds\n"
-            "none). Fails on any failed stage, MuJoCo warning, soil mass not conserved to the\n"
+            "dump, weigh) on one pile, reset only when it is used up (no target, or three scoops\n"
+            "in a row below --exhausted-kg). Fails on any failed stage, MuJoCo warning, soil mass "
+            "not conserved to the\n"
             "quantum, unconfirmed handoff or non-finite state; reports resident memory at the\n"
             "start and end.");
   args.Opt("scoops", "100", "scoops in the soak")
       .Opt("dig", "reference", "dig skill: reference | fixed | act (with --act-policy)")
       .Opt("selector", "temporal", "target selector: temporal | spatial | highest")
       .Opt("seed", "1", "seed of the first pile (each reset uses the next)")
+      .Opt("exhausted-kg", "1.0",
+           "a pile is used up after three scoops in a row below this payload [kg] (or when "
+           "the selector finds no target): the soak resets it")
       .Opt("json", "", "write every scoop and the summary as JSON");
   AddSimSiteOptions(&args);
   if (!args.Parse(argv)) return 0;
@@ -83,62 +88,71 @@ int MissionSoak(const std::vector<std::string>& argv) {
     const auto& soil = site.sim().soil();
     mass_errors += std::abs(soil.Balance().total() - soil.InitialQuanta());
   };
+  const double exhausted_kg = args.GetDouble("exhausted-kg");
+  int lean = 0;  // consecutive scoops below exhausted_kg on this pile
+  auto new_pile = [&](const char* why) {
+    check_mass();
+    ++piles;
+    lean = 0;
+    site.Reset("level", ++seed);
+    std::printf("  pile %d from seed %llu (%s)\n", piles, (unsigned long long)seed, why);
+  };
   while (int(scoops.size()) < total) {
+    // One scoop per scheduler run, so that each is checked (and printed) as it ends.
     mission::SchedulerConfig sc;
-    sc.scoops = total - int(scoops.size());
+    sc.scoops = 1;
     sc.dig = dig.method;
     const mission::MissionReport rep =
         site.Run(sc, selector.get(), /*print_stages=*/false, dig.act);
     machine_s += rep.duration_s;
-    bool exhausted = false;
-    for (const auto& r : rep.scoops) {
-      SoakScoop s;
-      s.index = int(scoops.size()) + 1;
-      s.pile = piles;
-      s.report = r;
-      core::MachineState st;
-      site.sim().machine().Read(&st);
-      s.state_finite = Finite(st);
-      const long w = sim::MujocoWarningCount();
-      s.mujoco_warnings = w - warnings_before;
-      warnings_before = w;
-      if (!r.ok && !r.target_found && r.error.rfind("select:", 0) == 0) {
-        exhausted = true;  // nothing left to dig: not a scoop
-        break;
-      }
-      s.rss_mib = ResidentMiB();
-      rss_max = std::max(rss_max, s.rss_mib);
-      if (scoops.empty()) rss_after_first = s.rss_mib;
-      for (const auto& h : r.handoffs) {
-        ++handoffs;
-        unconfirmed += !h.ok;
-      }
-      timeouts += r.approach_timed_out + r.transport_timed_out;
-      kg += r.payload_kg;
-      if (!r.ok) failures.push_back("scoop " + std::to_string(s.index) + ": " + r.error);
-      if (!s.state_finite) failures.push_back("scoop " + std::to_string(s.index) + ": state");
-      if (s.mujoco_warnings)
-        failures.push_back("scoop " + std::to_string(s.index) + ": MuJoCo warnings");
-      scoops.push_back(s);
-      if (s.index % 10 == 0 || s.index == total)
-        std::printf("  scoop %3d  pile %d  %6.2f kg  %5.1f s  rss %.1f MiB  (%.0f s wall)\n",
-                    s.index, s.pile, r.payload_kg, r.duration_s, s.rss_mib, NowSeconds() - wall0);
-      std::fflush(stdout);
+    if (rep.scoops.empty()) {
+      failures.push_back("the scheduler ran no scoop: " + rep.error);
+      break;
     }
-    const bool failed = !rep.ok && !exhausted;
-    if (exhausted || failed) {
-      // A fresh pile: when this one is used up, and after a failure (the soak goes on, the
-      // failure stays counted).
-      check_mass();
-      ++piles;
+    const mission::ScoopReport& r = rep.scoops.front();
+    if (!r.ok && !r.target_found && r.error.rfind("select:", 0) == 0) {
       if (piles > total) {
         failures.push_back("the pile was reset more often than there were scoops");
         break;
       }
-      site.Reset("level", ++seed);
-      std::printf("  pile %d from seed %llu (%s)\n", piles, (unsigned long long)seed,
-                  exhausted ? "the last one has no target left" : "after a failure");
+      new_pile("no target left");  // nothing to dig: not a scoop
+      continue;
     }
+    SoakScoop sk;
+    sk.index = int(scoops.size()) + 1;
+    sk.pile = piles;
+    sk.report = r;
+    core::MachineState st;
+    site.sim().machine().Read(&st);
+    sk.state_finite = Finite(st);
+    const long w = sim::MujocoWarningCount();
+    sk.mujoco_warnings = w - warnings_before;
+    warnings_before = w;
+    sk.rss_mib = ResidentMiB();
+    rss_max = std::max(rss_max, sk.rss_mib);
+    if (scoops.empty()) rss_after_first = sk.rss_mib;
+    for (const auto& h : r.handoffs) {
+      ++handoffs;
+      unconfirmed += !h.ok;
+    }
+    timeouts += r.approach_timed_out + r.transport_timed_out;
+    kg += r.payload_kg;
+    const std::string at = "scoop " + std::to_string(sk.index) + ": ";
+    if (!r.ok) failures.push_back(at + r.error);
+    if (!sk.state_finite) failures.push_back(at + "non-finite machine state");
+    if (sk.mujoco_warnings) failures.push_back(at + "MuJoCo warnings");
+    scoops.push_back(sk);
+    if (sk.index % 10 == 0 || sk.index == total || !r.ok)
+      std::printf("  scoop %3d  pile %d  %6.2f kg  %5.1f s  rss %.1f MiB  (%.0f s wall)%s\n",
+                  sk.index, sk.pile, r.payload_kg, r.duration_s, sk.rss_mib, NowSeconds() - wall0,
+                  r.ok ? "" : "  FAILED");
+    std::fflush(stdout);
+    lean = r.payload_kg < exhausted_kg ? lean + 1 : 0;
+    if (int(scoops.size()) >= total) break;
+    if (!r.ok)
+      new_pile("after a failure");  // the soak goes on; the failure stays counted
+    else if (lean >= 3)
+      new_pile("three scoops in a row below --exhausted-kg");
   }
   check_mass();
   const double rss_end = ResidentMiB();
