@@ -4,6 +4,10 @@ project(autodig VERSION 0.1.0 LANGUAGES CXX)
 option(AUTODIG_SIM "Build the MuJoCo simulator, environments, trainer and evaluation" ON)
 option(AUTODIG_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUTODIG_NATIVE "Compile with -march=native (off for cross builds)" ON)
+# The same numbers on every x86-64 machine: a fixed ISA level (x86-64-v2: SSE4.2, no AVX/FMA)
+# instead of -march=native, and no floating-point contraction (a*b+c stays two roundings), so
+# Eigen's kernels and our code take the same paths everywhere. Overrides AUTODIG_NATIVE.
+option(AUTODIG_REPRODUCIBLE "Fixed ISA (x86-64-v2) and -ffp-contract=off instead of -march=native" OFF)
 option(AUTODIG_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments every library)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
