@@ -32,6 +32,9 @@ int EvalPayload(const std::vector<std::string>& argv) {
       .Opt("b", "fixed", "method B: fixed (the paper's Fixed Dig)")
       .Opt("seed", "1", "seed of pair 1's pile (pair i: seed + i - 1, the same for both blocks)")
       .Opt("json", "", "write the study as JSON")
+      .Opt("png", "",
+           "write the payload figure as PNG: each method's blocks (payload per cycle by scoop "
+           "index) side by side, with the index-wise means")
       .Bool("verbose",
             "per scoop: bucket fill after the dig and before the dump, Fixed Dig's stages");
   AddSimSiteOptions(&args);
@@ -101,6 +104,13 @@ int EvalPayload(const std::vector<std::string>& argv) {
   std::printf(
       "\npaper (ACT vs Fixed Dig, real machine): 130.40 vs 53.65 kg, 6.52 vs 2.68 kg per "
       "cycle, mean difference 19.19 kg [16.83, 23.09]\n");
+  if (args.Has("png")) {
+    eval::WritePayloadPng(blocks_a, blocks_b, args.Get("a"), args.Get("b"), args.Get("png"),
+                          "Payload per cycle: A = " + args.Get("a") + ", B = " + args.Get("b") +
+                              ", " + std::to_string(pairs) + " paired blocks, " +
+                              (site.rl() ? "RL Tracker " + args.Get("policy") : "scripted motion"));
+    std::printf("wrote %s\n", args.Get("png").c_str());
+  }
   if (args.Has("json")) {
     Json j;
     j.Begin()

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "plot.h"
+
 namespace autodig::eval {
 
 std::vector<double> EnumeratedBootstrapMeans(const std::vector<double>& d) {
@@ -77,6 +79,77 @@ PayloadAnalysis AnalyzePayloadBlocks(const std::vector<Block>& a, const std::vec
   index_means(a, &r.index_mean_a);
   index_means(b, &r.index_mean_b);
   return r;
+}
+
+void WritePayloadPng(const std::vector<Block>& a, const std::vector<Block>& b,
+                     const std::string& name_a, const std::string& name_b, const std::string& path,
+                     const std::string& title) {
+  const PayloadAnalysis r = AnalyzePayloadBlocks(a, b);
+  const int W = kPayloadPngWidth, H = kPayloadPngHeight;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  plot::Text(img, title, {20, 30}, 0.6, plot::kInk, 2);
+  double top = 0;
+  for (const auto* blocks : {&a, &b})
+    for (const Block& bl : *blocks)
+      for (double v : bl) top = std::max(top, v);
+  top = plot::NiceTop(top, 4.0, 4);
+  const int n = std::max(1, int(r.index_mean_a.size()));
+  const cv::Scalar kMean = plot::kInk, kOther(150, 150, 150);
+  auto panel = [&](int x, const std::vector<Block>& blocks, const std::vector<double>& mean,
+                   const std::vector<double>& other_mean, const std::string& name) {
+    plot::Axes ax{{x, 90, 400, 380},
+                  n > 1 ? 1.0 : 0.0,
+                  n > 1 ? double(n) : 2.0,
+                  0.0,
+                  top,
+                  n > 1 ? std::min(n - 1, 10) : 2};
+    ax.Draw(img, "scoop index", name + ": payload per cycle [kg]", 1, 0);
+    auto xs_of = [](std::size_t m) {
+      std::vector<double> xs;
+      for (std::size_t k = 0; k < m; ++k) xs.push_back(double(k + 1));
+      return xs;
+    };
+    for (std::size_t p = 0; p < blocks.size(); ++p) {
+      const std::vector<double> xs = xs_of(blocks[p].size());
+      ax.Line(img, xs, blocks[p], plot::SeriesColor(int(p)), 1);
+      ax.Points(img, xs, blocks[p], plot::SeriesColor(int(p)), 2);
+    }
+    // The other method's index-wise mean, dashed.
+    const std::vector<double> xo = xs_of(other_mean.size());
+    for (std::size_t k = 0; k + 1 < xo.size(); ++k) {
+      if (!std::isfinite(other_mean[k]) || !std::isfinite(other_mean[k + 1])) continue;
+      const cv::Point p0{ax.px(xo[k]), ax.py(std::clamp(other_mean[k], 0.0, top))},
+          p1{ax.px(xo[k + 1]), ax.py(std::clamp(other_mean[k + 1], 0.0, top))};
+      for (int j = 0; j < 10; j += 2)
+        cv::line(img, p0 + (p1 - p0) * j / 10, p0 + (p1 - p0) * (j + 1) / 10, kOther, 2,
+                 cv::LINE_AA);
+    }
+    const std::vector<double> xm = xs_of(mean.size());
+    ax.Line(img, xm, mean, kMean, 3);
+    ax.Points(img, xm, mean, kMean, 5);
+  };
+  panel(80, a, r.index_mean_a, r.index_mean_b, name_a);
+  panel(560, b, r.index_mean_b, r.index_mean_a, name_b);
+  // Legend, right of the panels.
+  const int lx = 990;
+  int ly = 100;
+  for (std::size_t p = 0; p < a.size(); ++p, ly += 22)
+    plot::LegendEntry(img, {lx, ly}, "pair " + std::to_string(p + 1) + " block",
+                      plot::SeriesColor(int(p)), 1);
+  plot::LegendEntry(img, {lx, ly}, "index-wise mean", kMean, 3);
+  ly += 22;
+  plot::LegendEntry(img, {lx, ly}, "other method's mean", kOther, 2, true);
+  ly += 34;
+  plot::Text(img, "mean per cycle [kg]", {lx, ly});
+  plot::Text(
+      img,
+      name_a + ": " + plot::Num(r.mean_cycle_a, 2) + " (n = " + std::to_string(r.cycles_a) + ")",
+      {lx, ly + 20});
+  plot::Text(
+      img,
+      name_b + ": " + plot::Num(r.mean_cycle_b, 2) + " (n = " + std::to_string(r.cycles_b) + ")",
+      {lx, ly + 40});
+  plot::WritePng(img, path);
 }
 
 }  // namespace autodig::eval

@@ -4,17 +4,17 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <stdexcept>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "autodig/core/files.h"
 #include "autodig/core/kinematics.h"
 #include "autodig/planning/dls.h"
 #include "autodig/planning/ik.h"
 #include "autodig/sim/sim_machine.h"
+#include "plot.h"
 
 namespace autodig::eval {
 
@@ -244,48 +244,12 @@ MotionResult RunMotionProtocol(envs::TrackerEnvConfig cfg, policy::Mlp& mlp, dou
 
 namespace {
 
-const cv::Scalar kRl(200, 90, 30), kDls(40, 140, 40), kInk(30, 30, 30), kGridC(225, 225, 225),
-    kFrame(90, 90, 90);
-
-void Text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.42,
-          cv::Scalar c = kInk) {
-  cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
-}
-
-std::string Num(double v, int digits) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
-
-// A panel of y(x) lines with fixed ranges, ticks at both ends and the middle.
-struct Axes {
-  cv::Rect r;
-  double x0, x1, y0, y1;
-  int px(double x) const { return r.x + int(std::lround((x - x0) / (x1 - x0) * r.width)); }
-  int py(double y) const {
-    return r.y + r.height - int(std::lround((y - y0) / (y1 - y0) * r.height));
-  }
-  void Draw(cv::Mat& img, const std::string& xlabel, const std::string& ylabel, int digits,
-            int x_digits = 1) const {
-    for (int i = 0; i <= 2; ++i) {
-      const double y = y0 + 0.5 * i * (y1 - y0), x = x0 + 0.5 * i * (x1 - x0);
-      cv::line(img, {r.x, py(y)}, {r.x + r.width, py(y)}, kGridC, 1);
-      Text(img, Num(y, digits), {r.x - 42, py(y) + 4}, 0.38);
-      Text(img, Num(x, x_digits), {px(x) - 12, r.y + r.height + 14}, 0.38);
-    }
-    cv::rectangle(img, r, kFrame, 1);
-    Text(img, ylabel, {r.x, r.y - 5}, 0.4);
-    Text(img, xlabel, {r.x + r.width - 60, r.y + r.height + 28}, 0.38);
-  }
-  void Line(cv::Mat& img, const std::vector<double>& xs, const std::vector<double>& ys,
-            cv::Scalar c) const {
-    std::vector<cv::Point> pts;
-    for (std::size_t i = 0; i < xs.size() && i < ys.size(); ++i)
-      pts.emplace_back(px(std::clamp(xs[i], x0, x1)), py(std::clamp(ys[i], y0, y1)));
-    if (pts.size() >= 2) cv::polylines(img, pts, false, c, 2, cv::LINE_AA);
-  }
-};
+const cv::Scalar kRl(200, 90, 30), kDls(40, 140, 40);
+using plot::Axes;
+using plot::kFrame;
+using plot::kInk;
+using plot::Num;
+using plot::Text;
 
 }  // namespace
 
@@ -328,7 +292,10 @@ void WriteMotionPng(const MotionResult& res, const std::string& path, const std:
       }
     const double span = std::max({r1 - r0, z1 - z0, 0.12}) + 0.02;
     const double rc = 0.5 * (r0 + r1), zc = 0.5 * (z0 + z1);
-    Axes s{{940, y, row_h - 55, row_h - 55}, rc - span / 2, rc + span / 2, zc - span / 2,
+    Axes s{{940, y, row_h - 55, row_h - 55},
+           rc - span / 2,
+           rc + span / 2,
+           zc - span / 2,
            zc + span / 2};
     s.Draw(img, "radial [m]", "tip path (height [m])", 2, 2);
     for (const auto* tr : {&b, &a}) {
@@ -337,10 +304,7 @@ void WriteMotionPng(const MotionResult& res, const std::string& path, const std:
       s.Line(img, xs, zs, tr == &a ? kRl : kDls);
     }
   }
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) throw std::runtime_error(path + ": PNG encoding failed");
-  core::WriteFileAtomic(path,
-                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  plot::WritePng(img, path);
 }
 
 }  // namespace autodig::eval

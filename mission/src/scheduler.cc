@@ -147,7 +147,9 @@ MissionReport Scheduler::Run(const MissionIo& io) {
   const double t_start = NowMachine();
   const hydraulics::Linkage linkage(machine_.linkage);
   const Eigen::Vector2d axis_xy = core::Kinematics::Default().swing_axis().head<2>();
+  std::string current_stage;
   auto stage = [&](int i, const char* name) {
+    current_stage = name;
     if (io.on_stage) io.on_stage(i, name);
   };
   for (int i = 1; i <= cfg_.scoops; ++i) {
@@ -157,6 +159,7 @@ MissionReport Scheduler::Run(const MissionIo& io) {
     const double t_scoop = NowMachine();
     auto finish = [&](bool ok) {
       r.ok = ok;
+      if (!ok) r.failed_stage = current_stage;
       const auto& h = motion_->handoffs();
       r.handoffs.assign(h.begin() + std::ptrdiff_t(first_handoff), h.end());
       r.duration_s = NowMachine() - t_scoop;

@@ -6,6 +6,12 @@ autodig_add_test(apps_cli_test SOURCES cli_test.cc DEPS autodig::hydraulics
 target_compile_definitions(apps_cli_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
 add_dependencies(apps_cli_test autodig)
 
+# Table IV (`eval mission`) and the payload figure (`eval payload --png`) end to end.
+autodig_add_test(apps_mission_study_test SOURCES mission_study_cli_test.cc DEPS autodig::core
+  SLOW_TESTS CliEvalMissionTest.OneReferenceScoopEndToEnd CliEvalPayloadTest.PngFigureOfBothMethods)
+target_compile_definitions(apps_mission_study_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")
+add_dependencies(apps_mission_study_test autodig)
+
 # Training, resume and evaluation: tiny runs (about 8 s in all on 2 cores).
 autodig_add_test(apps_train_eval_test SOURCES train_eval_test.cc DEPS autodig::core LABELS slow)
 target_compile_definitions(apps_train_eval_test PRIVATE AUTODIG_CLI="$<TARGET_FILE:autodig>")

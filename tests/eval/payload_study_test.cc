@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace autodig::eval {
 namespace {
@@ -60,6 +64,29 @@ TEST(PayloadStudyTest, PairedBlocksAreTheReplicationUnit) {
 TEST(PayloadStudyTest, MismatchedOrEmptyPairsAreRefused) {
   EXPECT_THROW(AnalyzePayloadBlocks({}, {}), std::invalid_argument);
   EXPECT_THROW(AnalyzePayloadBlocks({{1}}, {{1}, {2}}), std::invalid_argument);
+}
+
+TEST(PayloadStudyTest, FigureIsAPngOfItsSize) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "autodig_payload_study_test.png").string();
+  const std::vector<Block> a{{6, 7, 6, 7, 6}, {7, 7, 7, 7, 7}, {6, 6, 6, 6, 6}, {5, 6, 7, 6, 5}};
+  const std::vector<Block> b{{3, 2, 3, 2, 3}, {2, 2, 2, 2, 2}, {3, 3, 3, 3}, {1, 2, 3, 2, 1}};
+  WritePayloadPng(a, b, "act", "fixed", path, "Payload per cycle: test");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string png = ss.str();
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  auto be32 = [&](std::size_t o) {
+    return (int(std::uint8_t(png[o])) << 24) | (int(std::uint8_t(png[o + 1])) << 16) |
+           (int(std::uint8_t(png[o + 2])) << 8) | int(std::uint8_t(png[o + 3]));
+  };
+  EXPECT_EQ(be32(16), kPayloadPngWidth);
+  EXPECT_EQ(be32(20), kPayloadPngHeight);
+  std::filesystem::remove(path);
+  EXPECT_THROW(WritePayloadPng({}, {}, "a", "b", path, "t"), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

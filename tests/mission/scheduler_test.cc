@@ -107,6 +107,7 @@ TEST_F(SchedulerTest, RunsEveryStageInOrderWithConfirmedHandoffs) {
   for (int i = 0; i < 2; ++i) {
     const ScoopReport& r = rep.scoops[i];
     EXPECT_TRUE(r.ok) << r.error;
+    EXPECT_TRUE(r.failed_stage.empty()) << r.failed_stage;
     EXPECT_NEAR(r.target.y(), i == 0 ? 0.25 : -0.05, 1e-12);
     EXPECT_NEAR(r.target.z(), -0.7, 1e-12);
     EXPECT_GE(r.maps, 1);
@@ -152,6 +153,7 @@ TEST_F(SchedulerTest, NoTargetEndsTheRunCleanly) {
   EXPECT_FALSE(rep.ok);
   ASSERT_EQ(rep.scoops.size(), 1u);
   EXPECT_FALSE(rep.scoops[0].target_found);
+  EXPECT_EQ(rep.scoops[0].failed_stage, "select");
   EXPECT_NE(rep.error.find("no confirmed target"), std::string::npos) << rep.error;
   // 1.0 s + the 0.5-s retry of maps at 0.15 s.
   EXPECT_NEAR(rep.scoops[0].selection_s, 1.5, 0.35);

@@ -33,6 +33,17 @@ struct PayloadAnalysis {
 PayloadAnalysis AnalyzePayloadBlocks(const std::vector<Block>& a, const std::vector<Block>& b,
                                      double interval = 0.95);
 
+// The paper's payload figure (Fig. "ACT versus Fixed Dig completed-cycle payload"): two panels
+// side by side on one scale, method A's blocks and method B's, payload per cycle [kg] against
+// the scoop index (the catalog target), a thin line per pair's block (the same colour for a
+// pair in both panels), the index-wise mean thick with points (and the other method's mean
+// dashed, for comparison); a legend and `title`. Names label the panels. Throws as
+// AnalyzePayloadBlocks. kPayloadPngWidth x kPayloadPngHeight pixels.
+constexpr int kPayloadPngWidth = 1200, kPayloadPngHeight = 560;
+void WritePayloadPng(const std::vector<Block>& a, const std::vector<Block>& b,
+                     const std::string& name_a, const std::string& name_b, const std::string& path,
+                     const std::string& title);
+
 // Every mean of n values drawn with replacement from `d` (n = d.size()), n^n of them, sorted.
 std::vector<double> EnumeratedBootstrapMeans(const std::vector<double>& d);
 // Percentile p in [0, 1] of sorted values, linear interpolation between closest ranks.

@@ -74,6 +74,9 @@ struct ScoopReport {
   int index = 0;  // 1-based
   bool ok = false;
   std::string error;  // the stage that failed and why
+  // The stage that failed, as MissionIo::on_stage names it ("select", "approach", "dig",
+  // "transport", "dump"; a plan counts as its motion's stage); empty when the scoop completed.
+  std::string failed_stage;
   // Selection.
   bool target_found = false;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();   // raw selected surface point [m]
