@@ -150,28 +150,37 @@ TEST(CliTrainEvalTest, KilledTrainingResumesToTheSamePolicyBits) {
   ASSERT_EQ(r.rc, 0) << r.all();
   const double full_s = NowSecondsForTest() - t0;
   std::printf("uninterrupted: %.1f s\n", full_s);
-  // The same command killed at 40 % and again at 75 % of that time, then left to finish.
-  int kills = 0;
-  for (double at : {0.40, 0.75}) {
+  // The same command killed after 40 % of that time, run again and killed after another 30 %
+  // (it resumes, so by then it is about 70 % through), then run to the end.
+  int kills = 0, resumes = 0;
+  bool finished = false;
+  for (double at : {0.40, 0.30}) {
     char timeout[64];
     std::snprintf(timeout, sizeof timeout, "%.2f", at * full_s);
+    const std::string err = dir / "killed.err";
     const std::string cmd = "cd '" + dir.path().string() + "' && timeout -s KILL " + timeout +
-                            " '" AUTODIG_CLI "' " + args + "killed < /dev/null > /dev/null 2>&1";
+                            " '" AUTODIG_CLI "' " + args + "killed < /dev/null > /dev/null 2> '" +
+                            err + "'";
     const int status = std::system(cmd.c_str());
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 137) ++kills;
+    const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    kills += rc == 137;
+    finished = finished || rc == 0;
+    resumes += Slurp(err).find("resuming") != std::string::npos;
     // Never a half-written file: whatever is there loads (the atomic writes).
     if (fs::exists(dir.path() / "killed/checkpoint.bin"))
       EXPECT_EQ(RunCli("eval tracker --policy killed/checkpoint.bin --tasks "
-                       "'" +
-                           core::AssetPath("tasks/p01_p10.yaml") + "' --timeout 0.1",
-                       dir)
-                    .rc,
+                       "'" + core::AssetPath("tasks/p01_p10.yaml") + "' --timeout 0.1",
+                       dir).rc,
                 0);
+    if (finished) break;
   }
   EXPECT_GE(kills, 1) << "no run was killed (all finished early?)";
-  r = RunCli(args + "killed", dir);
-  ASSERT_EQ(r.rc, 0) << r.all();
-  EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.all();
+  if (!finished) {
+    r = RunCli(args + "killed", dir);
+    ASSERT_EQ(r.rc, 0) << r.all();
+    resumes += r.err.find("resuming") != std::string::npos;
+  }
+  EXPECT_GE(resumes, 1) << "no run resumed from a checkpoint";
   EXPECT_EQ(Slurp(dir / "killed/policy.bin"), Slurp(dir / "full/policy.bin"))
       << "the resumed run's policy differs from the uninterrupted one";
   const std::vector<double> a = Column(ParseCsv(Slurp(dir / "full/progress.csv")), "steps");
