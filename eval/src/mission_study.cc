@@ -189,7 +189,7 @@ std::string FormatMissionTable(const MissionStudy& st) {
 void WriteMissionPng(const MissionStudy& st, const std::string& path, const std::string& title) {
   const int W = kMissionPngWidth, H = kMissionPngHeight;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  plot::Text(img, title, {20, 30}, 0.6, plot::kInk, 2);
+  plot::Title(img, title, {20, 30});
   const int n = std::max(1, st.scoops);
   double top = 0;
   for (const MissionRunRow& r : st.rows)

@@ -87,7 +87,7 @@ void WritePayloadPng(const std::vector<Block>& a, const std::vector<Block>& b,
   const PayloadAnalysis r = AnalyzePayloadBlocks(a, b);
   const int W = kPayloadPngWidth, H = kPayloadPngHeight;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  plot::Text(img, title, {20, 30}, 0.6, plot::kInk, 2);
+  plot::Title(img, title, {20, 30});
   double top = 0;
   for (const auto* blocks : {&a, &b})
     for (const Block& bl : *blocks)

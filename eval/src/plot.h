@@ -31,6 +31,17 @@ inline void Text(cv::Mat& img, const std::string& s, cv::Point p, double scale =
   cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, thickness, cv::LINE_AA);
 }
 
+// A title at `p`, its scale shrunk from `scale` until it fits the image's width.
+inline void Title(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.6,
+                  int thickness = 2) {
+  int base = 0;
+  while (scale > 0.3 &&
+         cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base).width >
+             img.cols - p.x - 10)
+    scale *= 0.95;
+  Text(img, s, p, scale, kInk, thickness);
+}
+
 inline std::string Num(double v, int digits) {
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
