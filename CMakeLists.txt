@@ -8,6 +8,11 @@ option(AUTODIG_NATIVE "Compile with -march=native (off for cross builds)" ON)
 # instead of -march=native, and no floating-point contraction (a*b+c stays two roundings), so
 # Eigen's kernels and our code take the same paths everywhere. Overrides AUTODIG_NATIVE.
 option(AUTODIG_REPRODUCIBLE "Fixed ISA (x86-64-v2) and -ffp-contract=off instead of -march=native" OFF)
+# The ISA level of a reproducible build: x86-64-v2 runs on every x86-64 machine of the last 15
+# years; x86-64-v3 (AVX2 + FMA as Eigen's explicit intrinsics, Haswell / Zen and later). `bench
+# train` on the 2-core dev machine: -march=native 13.9-16.6k steps/s end to end, v3 13.2-14.9k,
+# v2 6.6k (its learner 3x slower).
+set(AUTODIG_REPRODUCIBLE_ISA "x86-64-v2" CACHE STRING "-march= level of AUTODIG_REPRODUCIBLE")
 option(AUTODIG_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments every library)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -15,7 +15,8 @@ function(autodig_compile_options target)
   # -Wmaybe-uninitialized: GCC 12 false positives inside Eigen's AVX-512 paths (hundreds of lines).
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
   if(AUTODIG_REPRODUCIBLE)
-    target_compile_options(${target} PRIVATE -march=x86-64-v2 -mtune=generic -ffp-contract=off)
+    target_compile_options(${target} PRIVATE -march=${AUTODIG_REPRODUCIBLE_ISA} -mtune=generic
+      -ffp-contract=off)
   elseif(AUTODIG_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()
