@@ -144,23 +144,35 @@ PlannedPath PlanReferenceDig(const ReferenceDigConfig& c, const planning::IkSolv
   const Eigen::Vector2d out = target_xy - axis;
   const double r = out.norm();
   PlannedPath first;
-  for (int k = 0;; ++k) {
-    // 0, +step, -step, +2 step, ... (positive: toward the axis).
-    const double pull = ((k + 1) / 2) * c.pull_in_step_m * (k % 2 ? 1.0 : -1.0);
-    if (std::abs(pull) > c.max_pull_in_m + 1e-9) break;
-    if (pull >= r) continue;
-    const Eigen::Vector2d xy =
-        r > 1e-9 ? Eigen::Vector2d(axis + out * ((r - pull) / r)) : target_xy;
-    PlannedPath p = PlanReferenceDigAt(c, ik, linkage, xy, surface_z, start);
-    if (p.ok) {
-      p.pulled_in_m = pull;
-      return p;
+  bool have_first = false;
+  for (double drag_scale : {1.0, 2.0 / 3.0, 1.0 / 3.0}) {
+    ReferenceDigConfig cc = c;
+    cc.drag_m = c.drag_m * drag_scale;
+    for (int k = 0;; ++k) {
+      // 0, +step, -step, +2 step, ... (positive: toward the axis).
+      const double pull = ((k + 1) / 2) * c.pull_in_step_m * (k % 2 ? 1.0 : -1.0);
+      if (std::abs(pull) > c.max_pull_in_m + 1e-9) break;
+      if (pull >= r) continue;
+      const Eigen::Vector2d xy =
+          r > 1e-9 ? Eigen::Vector2d(axis + out * ((r - pull) / r)) : target_xy;
+      PlannedPath p = PlanReferenceDigAt(cc, ik, linkage, xy, surface_z, start);
+      if (p.ok) {
+        p.pulled_in_m = pull;
+        p.drag_m = cc.drag_m;
+        return p;
+      }
+      if (!have_first) {
+        first = std::move(p);
+        have_first = true;
+      }
+      if (!(c.pull_in_step_m > 0)) break;
     }
-    if (k == 0) first = std::move(p);
-    if (!(c.pull_in_step_m > 0)) break;
+    if (!(c.drag_m > 0)) break;
   }
   char note[96];
-  std::snprintf(note, sizeof note, " (also with the dig moved radially by up to %.3f m)",
+  std::snprintf(note, sizeof note,
+                " (also with the dig moved radially by up to %.3f m, and with a third of the "
+                "drag)",
                 c.max_pull_in_m);
   first.error += note;
   return first;

@@ -62,6 +62,19 @@ TEST_F(ReferenceDigPlanTest, ADigTooCloseToTheMachineMovesOutward) {
   EXPECT_LT(p.pulled_in_m, 0.0);
 }
 
+// An 18-cm-deep hole near the machine (the soak's failure, scoops 41 and 66): the full 0.30-m
+// drag ends where the stick cannot curl the bucket to 165 deg, at any radial shift; a shorter
+// drag reaches every pose. A dig that fits keeps the full drag.
+TEST_F(ReferenceDigPlanTest, ADeepHoleNearTheMachineGetsAShorterDrag) {
+  const Eigen::Vector2d xy(0.95, 0.127);
+  const PlannedPath p = PlanReferenceDig({}, ik_, linkage_, xy, -0.88, Start(xy));
+  ASSERT_TRUE(p.ok) << p.error;
+  EXPECT_LT(p.drag_m, 0.30 - 1e-9);
+  EXPECT_GT(p.drag_m, 0.0);
+  for (const PlannedPose& pose : p.poses) EXPECT_LT(pose.residual_m, 1e-3) << pose.label;
+  EXPECT_EQ(PlanReferenceDig({}, ik_, linkage_, xy, -0.80, Start(xy)).drag_m, 0.30);
+}
+
 TEST_F(ReferenceDigPlanTest, ADigFarOutOfReachFailsAndSaysHowFarItTried) {
   const Eigen::Vector2d xy(1.9, 1.3);
   const PlannedPath p = PlanReferenceDig({}, ik_, linkage_, xy, -0.7, Start({1.1, 0.6}));

@@ -98,6 +98,7 @@ struct PlannedPath {
   bool ok = false;
   std::string error;       // first pose that IK could not reach, and by how much
   double pulled_in_m = 0;  // reference dig: radial move toward the swing axis (< 0: away) [m]
+  double drag_m = 0;       // reference dig: the drag it plans (shortened in a deep hole) [m]
 };
 
 // Converts IK poses to follower waypoints (labels and speed scales copied).
@@ -105,7 +106,9 @@ JointWaypoint WaypointFromJoints(const hydraulics::Linkage& linkage, const core:
                                  double speed_scale, const std::string& label);
 
 // Reference dig entering at the catalog target (x, y) with the surface at `surface_z` (m),
-// starting from joints `start` (the pre-dig pose).
+// starting from joints `start` (the pre-dig pose). Where no radial move makes every pose
+// reachable (a deep hole near the machine: the full drag ends where the stick cannot curl the
+// bucket to its carry pitch), the drag is shortened to 2/3, then 1/3 of its length.
 PlannedPath PlanReferenceDig(const ReferenceDigConfig& config, const planning::IkSolver& ik,
                              const hydraulics::Linkage& linkage, const Eigen::Vector2d& target_xy,
                              double surface_z, const core::JointArray& start);
