@@ -110,7 +110,7 @@ int MissionSoak(const std::vector<std::string>& argv) {
       break;
     }
     const mission::ScoopReport& r = rep.scoops.front();
-    if (!r.ok && !r.target_found && r.error.rfind("select:", 0) == 0) {
+    if (!r.ok && !r.target_found && r.failed_stage == "select") {
       if (piles > total) {
         failures.push_back("the pile was reset more often than there were scoops");
         break;
